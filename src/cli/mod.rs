@@ -1,0 +1,3 @@
+//! Subcommands of the `otg-servo` binary.
+
+pub mod info;

@@ -1,0 +1,14 @@
+//! The crate error: one variant per module's setup-time error enum, each keeping its source.
+
+use thiserror::Error;
+
+/// Any setup-time error of the crate (loading, configuration, validation).
+///
+/// Cycle-time outcomes are not errors: they are the `Copy` status enums of each stage.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An I/O error outside any module's own error type.
+    #[error("i/o error: {0}")]
+    Io(#[from] std::io::Error),
+}

@@ -1,0 +1,1 @@
+//! Workspace and collision geometry on parry shapes (support module).

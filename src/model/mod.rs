@@ -1,0 +1,1 @@
+//! Robot model from URDF and allocation-free rigid-body dynamics (support module).

@@ -1,0 +1,1 @@
+//! Operational-space QP controller (stage: otg → **osc** → plant).

@@ -1,0 +1,1 @@
+//! The plant: rapier-simulated robot, exact model plant, or a robot interface (stage: osc → **plant**).

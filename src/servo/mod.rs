@@ -1,0 +1,1 @@
+//! The loop wiring all stages (stage: the closed loop).

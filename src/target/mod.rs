@@ -1,0 +1,2 @@
+//! Target supervisor: validity, watchdog, safe state, workspace limits, eqn (9)
+//! (stage: vision → **target** → otg).
