@@ -29,6 +29,9 @@
 //! | `vision` | yes     | OpenCV ball tracker and synthetic stereo rig (needs OpenCV)    |
 //! | `camera` | no      | real cameras over OpenCV `videoio`                             |
 
+// Units are written in brackets in field docs (`[m/s]`), which rustdoc would read as links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod error;
 pub mod limits;
 pub mod math;
