@@ -11,4 +11,7 @@ pub enum Error {
     /// An I/O error outside any module's own error type.
     #[error("i/o error: {0}")]
     Io(#[from] std::io::Error),
+    /// The robot model could not be loaded (URDF problem, unknown joint or frame).
+    #[error("robot model: {0}")]
+    Model(#[from] crate::model::LoadError),
 }
