@@ -6,7 +6,11 @@ mod cli;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "otg-servo", version, about = "Visual servo control through an on-line trajectory generator")]
+#[command(
+    name = "otg-servo",
+    version,
+    about = "Visual servo control through an on-line trajectory generator"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -16,11 +20,14 @@ struct Cli {
 enum Command {
     /// Print the build's features and stages.
     Info,
+    /// Robot model cross-check: JSON lines {q, v, a} in, M, nle, gravity, tau, frame, jacobian, jdot_qdot out.
+    Dynamics(cli::dynamics::Args),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Info => cli::info::run(),
+        Command::Dynamics(args) => cli::dynamics::run(&args),
     }
 }

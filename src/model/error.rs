@@ -14,7 +14,7 @@ use crate::math::Real;
 #[non_exhaustive]
 pub enum LoadError {
     /// The URDF file could not be read.
-    #[error("cannot read URDF file `{path}`: {source}")]
+    #[error("cannot read URDF file `{path}`")]
     Io {
         /// The path given.
         path: PathBuf,
