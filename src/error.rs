@@ -11,4 +11,7 @@ pub enum Error {
     /// An I/O error outside any module's own error type.
     #[error("i/o error: {0}")]
     Io(#[from] std::io::Error),
+    /// Target supervisor configuration.
+    #[error(transparent)]
+    Target(#[from] crate::target::TargetError),
 }
