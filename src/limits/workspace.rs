@@ -187,7 +187,7 @@ impl Workspace {
         for face in shape.faces() {
             let n = from_parry(face.normal);
             let norm = n.norm();
-            if !(norm > 0.5) {
+            if norm.is_nan() || norm <= 0.5 {
                 return Err(degenerate);
             }
             let n = n / norm;
@@ -213,7 +213,7 @@ impl Workspace {
             },
         );
         let extent = (hi - lo).min();
-        if halfspaces.len() < 4 || !(extent > 1e-9) {
+        if halfspaces.len() < 4 || extent.is_nan() || extent <= 1e-9 {
             return Err(degenerate);
         }
         Ok(Self::Polytope(Polytope { shape, halfspaces }))

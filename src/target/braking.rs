@@ -57,7 +57,7 @@ pub fn brake_distance(v: Real, lim: &AxisLimits) -> Real {
 /// — the inverse of [`brake_distance`]; zero for `d <= 0`. Not capped by `max_velocity`.
 #[inline]
 pub fn max_speed_within(d: Real, lim: &AxisLimits) -> Real {
-    if !(d > 0.0) {
+    if d.is_nan() || d <= 0.0 {
         return 0.0;
     }
     let (a, j) = (lim.max_acceleration, lim.max_jerk);

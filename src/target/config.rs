@@ -269,6 +269,7 @@ impl SupervisorConfig {
         Self::from_raw(raw.supervisor)
     }
 
+    #[allow(clippy::needless_range_loop)] // three axes, indexed in several arrays
     fn from_raw(r: RawSupervisor) -> Result<Self, TargetError> {
         let cycle_time = positive("cycle_time", r.cycle_time)?;
         let watchdog_timeout = positive("watchdog_timeout", r.watchdog_timeout)?;

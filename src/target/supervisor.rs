@@ -296,14 +296,13 @@ impl Supervisor {
                 };
             }
         }
-        if let Mode::Holding { since, .. } = self.mode {
-            if let SafeStatePolicy::HoldLast { grace_period, then } = self.config.safe_state {
-                if now - since > grace_period {
-                    self.mode = Mode::Safe {
-                        target: self.safe_target(state, then),
-                    };
-                }
-            }
+        if let (Mode::Holding { since, .. }, SafeStatePolicy::HoldLast { grace_period, then }) =
+            (self.mode, self.config.safe_state)
+            && now - since > grace_period
+        {
+            self.mode = Mode::Safe {
+                target: self.safe_target(state, then),
+            };
         }
         if fault.is_none()
             && !matches!(self.mode, Mode::Tracking)
