@@ -9,6 +9,10 @@ use super::events::{Event, EventLog};
 use crate::Real;
 use crate::vision::TargetMeasurement;
 
+/// Slack on time comparisons [s], so that a deadline that falls on a cycle by arithmetic is met
+/// on that cycle despite rounding of `i · T`.
+const TIME_EPS: Real = 1e-9;
+
 /// Why the supervisor is not tracking the vision target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FaultReason {
@@ -275,7 +279,7 @@ impl Supervisor {
         let fault = match (new_fault, self.last_arrival) {
             (Some(r), _) => Some(r),
             (None, None) => Some(FaultReason::NoMeasurement),
-            (None, Some(t)) if now - t > self.config.watchdog_timeout => {
+            (None, Some(t)) if now - t > self.config.watchdog_timeout + TIME_EPS => {
                 self.good_count = 0;
                 Some(FaultReason::Stale)
             }
@@ -298,7 +302,7 @@ impl Supervisor {
         }
         if let (Mode::Holding { since, .. }, SafeStatePolicy::HoldLast { grace_period, then }) =
             (self.mode, self.config.safe_state)
-            && now - since > grace_period
+            && now - since > grace_period + TIME_EPS
         {
             self.mode = Mode::Safe {
                 target: self.safe_target(state, then),
@@ -307,7 +311,7 @@ impl Supervisor {
         if fault.is_none()
             && !matches!(self.mode, Mode::Tracking)
             && self.good_count >= self.config.recovery_samples
-            && now - self.good_since >= self.config.recovery_time
+            && now - self.good_since >= self.config.recovery_time - TIME_EPS
         {
             self.mode = Mode::Tracking;
         }

@@ -1,0 +1,85 @@
+//! Helpers shared by the `target_*` integration tests.
+#![allow(dead_code)]
+
+use nalgebra::Vector3;
+use otg_servo::Real;
+use otg_servo::target::SupervisorConfig;
+use otg_servo::vision::{MeasurementQuality, TargetMeasurement};
+
+/// Control cycle of the tests [s].
+pub const T: Real = 0.001;
+/// Camera period (60 Hz) [s].
+pub const T_VISION: Real = 1.0 / 60.0;
+
+/// The example configuration with `safe_state` replaced by the given TOML table body.
+pub fn config_with_safe_state(safe_state: &str) -> SupervisorConfig {
+    let base = include_str!("../../examples/supervisor.toml");
+    let cut = base
+        .find("[supervisor.safe_state]")
+        .expect("example has a safe_state table");
+    let rest = &base[cut..];
+    let end = rest
+        .find("[supervisor.initial_state]")
+        .expect("initial_state table");
+    let text = format!(
+        "{}[supervisor.safe_state]\n{}\n{}",
+        &base[..cut],
+        safe_state,
+        &rest[end..]
+    );
+    SupervisorConfig::from_toml_str(&text).expect("valid test configuration")
+}
+
+/// A valid measurement.
+pub fn meas(t: Real, p: [Real; 3], v: [Real; 3]) -> TargetMeasurement {
+    TargetMeasurement {
+        capture_time: t,
+        position: Vector3::from(p),
+        velocity: Vector3::from(v),
+        orientation: None,
+        valid: true,
+        quality: MeasurementQuality::default(),
+    }
+}
+
+/// A scripted vision stream: measurements with the control time at which each is handed over.
+#[derive(Default, Clone)]
+pub struct Stream {
+    pub items: Vec<(Real, TargetMeasurement)>,
+}
+
+impl Stream {
+    /// Frames at 60 Hz on `[from, to)`, handed over `latency` after capture; `f(k, t)` gives
+    /// frame `k`'s measurement (None: frame missing).
+    pub fn frames(
+        mut self,
+        from: Real,
+        to: Real,
+        latency: Real,
+        f: impl Fn(usize, Real) -> Option<TargetMeasurement>,
+    ) -> Self {
+        let mut k = 0;
+        loop {
+            let t = from + k as Real * T_VISION;
+            if t >= to {
+                break;
+            }
+            if let Some(m) = f(k, t) {
+                self.items.push((t + latency, m));
+            }
+            k += 1;
+        }
+        self.items.sort_by(|a, b| a.0.total_cmp(&b.0));
+        self
+    }
+
+    /// The newest measurement handed over at or before `now`.
+    pub fn latest(&self, now: Real) -> Option<&TargetMeasurement> {
+        let n = self.items.partition_point(|(t, _)| *t <= now + 1e-12);
+        if n == 0 {
+            None
+        } else {
+            Some(&self.items[n - 1].1)
+        }
+    }
+}
