@@ -60,7 +60,11 @@ fn measurements() -> Vec<TargetMeasurement> {
     (0..600)
         .map(|k| {
             let t = k as Real / 60.0;
-            let mut m = meas(t, [-0.3 + 0.6 * (t * 0.7).sin(), 0.4 * t.cos(), 0.6], [0.3, -0.2, 0.0]);
+            let mut m = meas(
+                t,
+                [-0.3 + 0.6 * (t * 0.7).sin(), 0.4 * t.cos(), 0.6],
+                [0.3, -0.2, 0.0],
+            );
             match k % 37 {
                 5 => m.valid = false,
                 9 => m.position.x = Real::NAN,
@@ -83,7 +87,11 @@ fn run(config_text: &str) -> u64 {
             let now = i as Real * T;
             // Frames stop between 4 and 5 s: watchdog and recovery paths.
             let k = (now * 60.0) as usize;
-            let latest = if (4.0..5.0).contains(&now) { None } else { ms.get(k.min(599)) };
+            let latest = if (4.0..5.0).contains(&now) {
+                None
+            } else {
+                ms.get(k.min(599))
+            };
             let cmd = sup.update(now, latest, &state);
             // A crude follower so that the state moves (not the OTG: the supervisor is tested).
             state.position += (cmd.position - state.position) * 0.01;
@@ -108,7 +116,8 @@ fn supervisor_update_does_not_allocate_polytope() {
 #[test]
 fn adapt_and_project_do_not_allocate() {
     let config =
-        SupervisorConfig::from_toml_str(include_str!("../examples/supervisor_polytope.toml")).unwrap();
+        SupervisorConfig::from_toml_str(include_str!("../examples/supervisor_polytope.toml"))
+            .unwrap();
     let state = MotionState {
         position: Vector3::new(0.1, 0.0, 0.8),
         velocity: Vector3::new(0.3, 0.1, 0.2),
@@ -117,7 +126,10 @@ fn adapt_and_project_do_not_allocate() {
     let (_, n) = counted(|| {
         for i in 0..1000 {
             let x = i as Real * 0.003 - 1.5;
-            let p = config.workspace.project(&Vector3::new(x, 0.7, 1.2)).unwrap();
+            let p = config
+                .workspace
+                .project(&Vector3::new(x, 0.7, 1.2))
+                .unwrap();
             std::hint::black_box(adapt_target(
                 &p,
                 &Vector3::new(2.0, -1.0, 0.5),

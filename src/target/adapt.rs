@@ -52,7 +52,9 @@
 
 use nalgebra::Vector3;
 
-use super::braking::{AxisLimits, brake_displacement, brake_distance, max_speed_within};
+use super::braking::{
+    AxisLimits, brake_displacement, brake_distance, brake_range, max_speed_within,
+};
 use crate::Real;
 use crate::limits::workspace::Workspace;
 
@@ -124,11 +126,30 @@ pub fn brake_end(state: &MotionState, limits: &CartesianLimits) -> Vector3<Real>
     })
 }
 
-/// Bounds of the box `H` of assumption (R) for the current state alone: `[min(p0, s0),
-/// max(p0, s0)]` per axis.
+/// Braking room kept free of the walls for the OTG's own rounding (it reaches its targets to
+/// ~1e-8 m, not exactly) [m].
+pub const NUMERICAL_INSET: Real = 1e-6;
+
+/// True when reaching `(pt, vt)` needs the axis to turn round against its current motion
+/// (the target lies behind the brake end point `s0`, or `vt` points back): then a time-optimal
+/// OTG may trade a longer excursion for time, and the target velocity is set to zero.
+#[inline]
+fn must_reverse(p0: Real, s0: Real, pt: Real, vt: Real) -> bool {
+    let dir = s0 - p0;
+    dir != 0.0 && ((pt - s0) * dir < 0.0 || vt * dir < 0.0)
+}
+
+/// Bounds of the box `H` of assumption (R) for the current state alone: the range of the
+/// current state's brake path per axis (it contains `p0` and `s0`).
 fn state_hull(state: &MotionState, limits: &CartesianLimits) -> (Vector3<Real>, Vector3<Real>) {
-    let s0 = brake_end(state, limits);
-    (state.position.inf(&s0), state.position.sup(&s0))
+    let mut lo = state.position;
+    let mut hi = state.position;
+    for k in 0..3 {
+        let (a, b) = brake_range(state.velocity[k], state.acceleration[k], &limits.axes[k]);
+        lo[k] += a;
+        hi[k] += b;
+    }
+    (lo, hi)
 }
 
 /// True when the current state can brake inside `workspace` (its hull `H` is inside within
@@ -190,7 +211,7 @@ pub fn adapt_target(
         }
     }
     let v_cap = v_des * scale;
-    if !is_viable(state, workspace, limits, 1e-12) {
+    if !is_viable(state, workspace, limits, 1e-9) {
         return rest_at_brake(workspace);
     }
     match workspace {
@@ -198,9 +219,12 @@ pub fn adapt_target(
             let (lo, hi) = workspace.bounds();
             let mut v = v_cap;
             for k in 0..3 {
-                let room = (p_des[k] - lo[k]).min(hi[k] - p_des[k]);
+                let room = (p_des[k] - lo[k]).min(hi[k] - p_des[k]) - NUMERICAL_INSET;
                 let vk = max_speed_within(room, &limits.axes[k]);
                 v[k] = v[k].clamp(-vk, vk);
+                if must_reverse(state.position[k], brake[k], p_des[k], v[k]) {
+                    v[k] = 0.0;
+                }
             }
             let adaptation = if v == *v_des {
                 Adaptation::Unchanged
@@ -215,6 +239,12 @@ pub fn adapt_target(
         }
         Workspace::Polytope(_) => {
             let g = workspace.project(&brake).unwrap_or(state.position);
+            let mut v_cap = v_cap;
+            for k in 0..3 {
+                if must_reverse(state.position[k], brake[k], p_des[k], v_cap[k]) {
+                    v_cap[k] = 0.0;
+                }
+            }
             let (slo, shi) = state_hull(state, limits);
             let candidate = |lambda: Real| {
                 let pt = g + (p_des - g) * lambda;
@@ -229,7 +259,7 @@ pub fn adapt_target(
                 (pt, vt, hull_excess(workspace, &lo, &hi))
             };
             let (pt, vt, excess) = candidate(1.0);
-            if excess <= 0.0 {
+            if excess <= -NUMERICAL_INSET {
                 let adaptation = if vt == *v_des {
                     Adaptation::Unchanged
                 } else {
@@ -245,7 +275,7 @@ pub fn adapt_target(
             let (mut ok, mut bad) = (0.0, 1.0);
             for _ in 0..60 {
                 let mid = 0.5 * (ok + bad);
-                if candidate(mid).2 <= 0.0 {
+                if candidate(mid).2 <= -NUMERICAL_INSET {
                     ok = mid;
                 } else {
                     bad = mid;

@@ -70,9 +70,8 @@ pub fn max_speed_within(d: Real, lim: &AxisLimits) -> Real {
     }
 }
 
-/// Displacement of the least-excursion brake from `(v, a)` to rest [m] (signed: positive when
-/// the axis ends up ahead of where it started). `a` is clamped to `±max_acceleration`.
-pub fn brake_displacement(v: Real, a: Real, lim: &AxisLimits) -> Real {
+/// The constant-jerk phases `(duration, jerk)` of the least-excursion brake from `(v, a)`.
+fn brake_phases(v: Real, a: Real, lim: &AxisLimits) -> [(Real, Real); 3] {
     let amax = lim.max_acceleration;
     let j = lim.max_jerk;
     let a = a.clamp(-amax, amax);
@@ -80,8 +79,7 @@ pub fn brake_displacement(v: Real, a: Real, lim: &AxisLimits) -> Real {
     let v_az = v + a * a.abs() / (2.0 * j);
     if v_az == 0.0 {
         // Only the acceleration needs removing: one jerk phase ends at rest.
-        let t = a.abs() / j;
-        return integrate(t, 0.0, v, a, -a.signum() * j).0;
+        return [(a.abs() / j, -a.signum() * j), (0.0, 0.0), (0.0, 0.0)];
     }
     // Mirror so that the axis is moving forward.
     let s = v_az.signum();
@@ -92,12 +90,59 @@ pub fn brake_displacement(v: Real, a: Real, lim: &AxisLimits) -> Real {
     } else {
         (amax, (v + (a * a - 2.0 * amax * amax) / (2.0 * j)) / amax)
     };
-    let t1 = ((a + ap) / j).max(0.0);
-    let (p1, v1, a1) = integrate(t1, 0.0, v, a, -j);
-    let (p2, v2, a2) = integrate(hold.max(0.0), p1, v1, a1, 0.0);
-    let t3 = (ap / j).max(0.0);
-    let (p3, _, _) = integrate(t3, p2, v2, a2, j);
-    s * p3
+    [
+        (((a + ap) / j).max(0.0), -s * j),
+        (hold.max(0.0), 0.0),
+        ((ap / j).max(0.0), s * j),
+    ]
+}
+
+/// Displacement of the least-excursion brake from `(v, a)` to rest [m] (signed: positive when
+/// the axis ends up ahead of where it started). `a` is clamped to `±max_acceleration`.
+pub fn brake_displacement(v: Real, a: Real, lim: &AxisLimits) -> Real {
+    let a = a.clamp(-lim.max_acceleration, lim.max_acceleration);
+    let (mut p, mut v, mut a) = (0.0, v, a);
+    for (t, j) in brake_phases(v, a, lim) {
+        (p, v, a) = integrate(t, p, v, a, j);
+    }
+    p
+}
+
+/// The range `(min, max)` of displacements over the whole least-excursion brake from `(v, a)`
+/// [m]; it contains 0 (the start). The end point is not always an extreme: when the
+/// acceleration already points against the velocity (`v > 0 > v + a|a|/(2 j)`), the axis
+/// still moves on until its velocity crosses zero, then comes back.
+pub fn brake_range(v: Real, a: Real, lim: &AxisLimits) -> (Real, Real) {
+    let a = a.clamp(-lim.max_acceleration, lim.max_acceleration);
+    let (mut p, mut v, mut a) = (0.0, v, a);
+    let (mut lo, mut hi) = (0.0 as Real, 0.0 as Real);
+    for (t, j) in brake_phases(v, a, lim) {
+        if t <= 0.0 {
+            continue;
+        }
+        // Roots of v + a τ + j τ²/2 = 0 inside (0, t): velocity sign changes.
+        let mut roots = [Real::NAN; 2];
+        if j != 0.0 {
+            let disc = a * a - 2.0 * j * v;
+            if disc >= 0.0 {
+                let sq = disc.sqrt();
+                roots = [(-a - sq) / j, (-a + sq) / j];
+            }
+        } else if a != 0.0 {
+            roots[0] = -v / a;
+        }
+        for tau in roots {
+            if tau > 0.0 && tau < t {
+                let q = integrate(tau, p, v, a, j).0;
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+        (p, v, a) = integrate(t, p, v, a, j);
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    (lo, hi)
 }
 
 #[cfg(test)]
@@ -155,6 +200,31 @@ mod tests {
         assert_eq!(max_speed_within(0.0, &LIM), 0.0);
         assert_eq!(max_speed_within(-1.0, &LIM), 0.0);
         assert_eq!(max_speed_within(Real::NAN, &LIM), 0.0);
+    }
+
+    #[test]
+    fn range_covers_the_forward_creep_before_reversal() {
+        // Moving forward but already decelerating hard: creeps on, then ends behind.
+        let (v, a) = (0.1, -2.0);
+        let end = brake_displacement(v, a, &LIM);
+        let (lo, hi) = brake_range(v, a, &LIM);
+        assert!(end < 0.0, "{end}");
+        assert!(hi > 0.0 && (lo - end).abs() < 1e-15, "{lo} {hi}");
+        // Forward creep: v + a t + j t²/2 = 0 in phase 1 (jerk -j... here +j after mirroring).
+        let dt = 1e-6;
+        let (mut p, mut vv, mut aa, mut best) = (0.0, v, a, 0.0 as Real);
+        for (t, j) in brake_phases(v, a, &LIM) {
+            let n = (t / dt).ceil() as usize;
+            for _ in 0..n {
+                (p, vv, aa) = integrate(t / n as Real, p, vv, aa, j);
+                best = best.max(p);
+            }
+        }
+        assert!((best - hi).abs() < 1e-9, "{best} vs {hi}");
+        assert_eq!(
+            brake_range(0.5, 0.0, &LIM),
+            (0.0, brake_distance(0.5, &LIM))
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::adapt::{Adaptation, MotionState, adapt_target, brake_end};
+use super::adapt::{Adaptation, MotionState, NUMERICAL_INSET, adapt_target, brake_end};
 use super::config::{SafeFallback, SafeStatePolicy, SupervisorConfig};
 use super::events::{Event, EventLog};
 use crate::Real;
@@ -192,7 +192,7 @@ impl Supervisor {
                 let b = brake_end(state, &self.config.limits);
                 self.config
                     .workspace
-                    .project_inset(&b, self.config.margin)
+                    .project_inset(&b, self.config.margin.max(NUMERICAL_INSET))
                     .unwrap_or(state.position)
             }
         }
@@ -329,7 +329,7 @@ impl Supervisor {
         };
         let ws = &self.config.workspace;
         let p_lim = ws
-            .project_inset(&p_des, self.config.margin)
+            .project_inset(&p_des, self.config.margin.max(NUMERICAL_INSET))
             .unwrap_or(state.position);
         let clamped = (p_lim - p_des).norm() > 1e-12;
         let adapted = adapt_target(&p_lim, &v_des, state, ws, &self.config.limits);
