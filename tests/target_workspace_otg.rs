@@ -21,8 +21,7 @@ use otg_servo::target::{
 use otg_servo::vision::TargetMeasurement;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rsruckig::prelude::*;
-use target_common::{T, meas};
+use target_common::{StandInOtg, T, meas};
 
 const BOX: &str = include_str!("../examples/supervisor.toml");
 const POLY: &str = include_str!("../examples/supervisor_polytope.toml");
@@ -49,77 +48,6 @@ fn config(base: &str, policy: usize) -> SupervisorConfig {
     };
     text.replace_range(start..end, &format!("[supervisor.safe_state]\n{safe}\n"));
     SupervisorConfig::from_toml_str(&text).unwrap()
-}
-
-/// A time-optimal OTG (rsruckig, axes unsynchronised) driven one cycle at a time.
-struct StandInOtg {
-    otg: Ruckig<3, ThrowErrorHandler>,
-    input: InputParameter<3>,
-    output: OutputParameter<3>,
-    /// Cycles in which the peer failed and the previous trajectory was sampled instead.
-    failures: u64,
-    /// Whether the last cycle computed a new trajectory.
-    new_calculation: bool,
-}
-
-impl StandInOtg {
-    fn new(config: &SupervisorConfig, state: &MotionState) -> Self {
-        let mut input = InputParameter::new(None);
-        input.synchronization = Synchronization::None;
-        for k in 0..3 {
-            let l = &config.limits.axes[k];
-            input.max_velocity[k] = l.max_velocity;
-            input.max_acceleration[k] = l.max_acceleration;
-            input.max_jerk[k] = l.max_jerk;
-            input.current_position[k] = state.position[k];
-            input.current_velocity[k] = state.velocity[k];
-            input.current_acceleration[k] = state.acceleration[k];
-        }
-        Self {
-            otg: Ruckig::new(None, T),
-            input,
-            output: OutputParameter::new(None),
-            failures: 0,
-            new_calculation: false,
-        }
-    }
-
-    fn step(&mut self, p: &Vector3<Real>, v: &Vector3<Real>) -> MotionState {
-        for k in 0..3 {
-            self.input.target_position[k] = p[k];
-            self.input.target_velocity[k] = v[k];
-            self.input.target_acceleration[k] = 0.0;
-        }
-        match self.otg.update(&self.input, &mut self.output) {
-            Ok(RuckigResult::Working) | Ok(RuckigResult::Finished) => {
-                self.new_calculation = self.output.new_calculation;
-            }
-            _ => {
-                // Peer failure: keep following the previous (inside) trajectory.
-                self.failures += 1;
-                self.new_calculation = false;
-                self.output.time += T;
-                let mut section = Some(0);
-                let o = &mut self.output;
-                o.trajectory.at_time(
-                    o.time,
-                    &mut Some(&mut o.new_position),
-                    &mut Some(&mut o.new_velocity),
-                    &mut Some(&mut o.new_acceleration),
-                    &mut Some(&mut o.new_jerk),
-                    &mut section,
-                );
-                // Force a fresh calculation next cycle.
-                self.otg.reset();
-            }
-        }
-        self.output.pass_to_input(&mut self.input);
-        MotionState {
-            position: Vector3::from_fn(|k, _| self.output.new_position[k]),
-            velocity: Vector3::from_fn(|k, _| self.output.new_velocity[k]),
-            acceleration: Vector3::from_fn(|k, _| self.output.new_acceleration[k]),
-        }
-    }
 }
 
 /// A random viable state: inside, within the limits, able to brake inside.

@@ -3,8 +3,9 @@
 
 use nalgebra::Vector3;
 use otg_servo::Real;
-use otg_servo::target::SupervisorConfig;
+use otg_servo::target::{MotionState, SupervisorConfig};
 use otg_servo::vision::{MeasurementQuality, TargetMeasurement};
+use rsruckig::prelude::*;
 
 /// Control cycle of the tests [s].
 pub const T: Real = 0.001;
@@ -80,6 +81,77 @@ impl Stream {
             None
         } else {
             Some(&self.items[n - 1].1)
+        }
+    }
+}
+
+/// A time-optimal OTG (rsruckig, axes unsynchronised) driven one cycle at a time.
+pub struct StandInOtg {
+    pub otg: Ruckig<3, ThrowErrorHandler>,
+    pub input: InputParameter<3>,
+    pub output: OutputParameter<3>,
+    /// Cycles in which the peer failed and the previous trajectory was sampled instead.
+    pub failures: u64,
+    /// Whether the last cycle computed a new trajectory.
+    pub new_calculation: bool,
+}
+
+impl StandInOtg {
+    pub fn new(config: &SupervisorConfig, state: &MotionState) -> Self {
+        let mut input = InputParameter::new(None);
+        input.synchronization = Synchronization::None;
+        for k in 0..3 {
+            let l = &config.limits.axes[k];
+            input.max_velocity[k] = l.max_velocity;
+            input.max_acceleration[k] = l.max_acceleration;
+            input.max_jerk[k] = l.max_jerk;
+            input.current_position[k] = state.position[k];
+            input.current_velocity[k] = state.velocity[k];
+            input.current_acceleration[k] = state.acceleration[k];
+        }
+        Self {
+            otg: Ruckig::new(None, T),
+            input,
+            output: OutputParameter::new(None),
+            failures: 0,
+            new_calculation: false,
+        }
+    }
+
+    pub fn step(&mut self, p: &Vector3<Real>, v: &Vector3<Real>) -> MotionState {
+        for k in 0..3 {
+            self.input.target_position[k] = p[k];
+            self.input.target_velocity[k] = v[k];
+            self.input.target_acceleration[k] = 0.0;
+        }
+        match self.otg.update(&self.input, &mut self.output) {
+            Ok(RuckigResult::Working) | Ok(RuckigResult::Finished) => {
+                self.new_calculation = self.output.new_calculation;
+            }
+            _ => {
+                // Peer failure: keep following the previous (inside) trajectory.
+                self.failures += 1;
+                self.new_calculation = false;
+                self.output.time += T;
+                let mut section = Some(0);
+                let o = &mut self.output;
+                o.trajectory.at_time(
+                    o.time,
+                    &mut Some(&mut o.new_position),
+                    &mut Some(&mut o.new_velocity),
+                    &mut Some(&mut o.new_acceleration),
+                    &mut Some(&mut o.new_jerk),
+                    &mut section,
+                );
+                // Force a fresh calculation next cycle.
+                self.otg.reset();
+            }
+        }
+        self.output.pass_to_input(&mut self.input);
+        MotionState {
+            position: Vector3::from_fn(|k, _| self.output.new_position[k]),
+            velocity: Vector3::from_fn(|k, _| self.output.new_velocity[k]),
+            acceleration: Vector3::from_fn(|k, _| self.output.new_acceleration[k]),
         }
     }
 }
