@@ -5,27 +5,41 @@
 //!
 //! Each position axis `k` of the Cartesian OTG runs its own time-optimal jerk-limited profile
 //! (no time synchronisation between the position axes, see below) from the current state
-//! `(p0, v0, a0)` to the target `(pt, vt, 0)`. Let `s0 = p0 + brake_displacement(v0, a0)` be
-//! where the least-excursion brake of the current state ends, and `d(v)` the brake distance from
-//! speed `v` at zero acceleration ([`braking`](super::braking)). We use one assumption about
-//! the OTG, checked against a time-optimal OTG by the random suites in
-//! `tests/target_workspace_otg.rs`:
+//! `(p0, v0, a0)` to the target `(pt, vt, 0)`. Let `B0 = p0 + brake_range(v0, a0)` be the range
+//! swept by the least-excursion brake of the current state (it ends at `s0`; when the
+//! acceleration already opposes the velocity the axis first creeps on, so the end is not always
+//! the extreme — [`brake_range`]), and `d(v)` the brake distance from speed `v` at zero
+//! acceleration ([`braking`](super::braking)). We use one assumption about the OTG:
 //!
 //! **(R)** the profile of axis `k` stays inside
-//! `H_k = [min(p0, s0, pt − d(|vt|)), max(p0, s0, pt + d(|vt|))]`.
+//! `H_k = [min(B0, pt − d(|vt|)), max(B0, pt + d(|vt|))]`.
 //!
 //! Reason: a time-optimal profile first removes whatever motion points away from the target
-//! (its excursion is the brake's, ending at `s0`); it then moves monotonically towards `pt`,
-//! except that to pass `pt` at speed `|vt|` it needs a run-up of at least `d(|vt|)` behind `pt`
-//! (time reversal of the brake); and after `pt` it must be able to stop within `d(|vt|)` if the
+//! (its excursion is the brake's, `B0`); it then moves monotonically towards `pt`, except that
+//! to pass `pt` at speed `|vt|` it needs a run-up of at least `d(|vt|)` behind `pt` (time
+//! reversal of the brake); and after `pt` it must be able to stop within `d(|vt|)` if the
 //! target stops moving (the next cycle's target can always be `vt = 0`).
+//!
+//! (R) is not true of every time-optimal profile: when the axis must *turn round* (the target
+//! lies behind `s0`, or `vt` points back against the motion) and `vt != 0`, a time-optimal OTG
+//! may brake less hard and overshoot `B0` (it trades excursion for time; seen with Ruckig, by
+//! up to 1.5 mm). The **reversal rule** removes that case: on an axis that must turn round,
+//! `vt = 0`. The axis gets its target velocity back as soon as it moves towards the target.
+//! Targets are also kept [`NUMERICAL_INSET`] inside, since an OTG reaches its targets to about
+//! 1e-8 m, not exactly.
+//!
+//! Evidence, not proof: `tests/target_workspace_otg.rs` drives a time-optimal OTG (Ruckig) with
+//! this adaptation over long random target sequences and checks every cycle and, for the box,
+//! every planned trajectory's position extrema (no violation in 4.8 M cycles); without the
+//! reversal rule 0.4–0.6 % of the cycles leave by up to 0.84 mm, and with eqn (8) alone
+//! (the paper's limiter) about 25 % leave by up to 0.28 m.
 //!
 //! Under (R) the whole trajectory lies in the box `H = H_x × H_y × H_z`, so it is inside a convex
 //! workspace whenever every corner of `H` is: for each face `n · x <= b`,
 //! `Σ_k max(n_k lo_k, n_k hi_k) <= b` (the support value of `H`).
 //!
 //! * **Box workspace** `[P_min, P_max]`: the condition separates per axis. The current state is
-//!   *viable* when `p0, s0 ∈ [P_min, P_max]`; the target then needs
+//!   *viable* when `B0 ⊂ [P_min, P_max]`; the target then needs
 //!   `P_min + d(|vt|) <= pt <= P_max − d(|vt|)`, i.e.
 //!   `|vt| <= min(V_max, d⁻¹(pt − P_min), d⁻¹(P_max − pt))` ([`max_speed_within`]).
 //!   This is the function `f` of eqn (9): `vt` is lower the nearer `pt` is to a limit and zero
