@@ -11,4 +11,7 @@ pub enum Error {
     /// An I/O error outside any module's own error type.
     #[error("i/o error: {0}")]
     Io(#[from] std::io::Error),
+    /// A vision-stage error (calibration files, colour models, images).
+    #[error("vision: {0}")]
+    Vision(#[from] crate::vision::VisionError),
 }

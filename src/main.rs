@@ -6,7 +6,11 @@ mod cli;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "otg-servo", version, about = "Visual servo control through an on-line trajectory generator")]
+#[command(
+    name = "otg-servo",
+    version,
+    about = "Visual servo control through an on-line trajectory generator"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
