@@ -5,7 +5,8 @@
 //! Rendering: a per-camera background of grey and blue/green/purple patches (no hue near the
 //! ball's), the ball as a filled anti-aliased circle drawn with 8 fractional bits (sub-pixel
 //! centre and radius) at the projection of its centre with its apparent radius
-//! `f R / √(d² − R²)`, then Gaussian pixel noise of `noise_std` grey levels per channel.
+//! `f R / √(d² − R²)`, then Gaussian pixel noise of `noise_std` grey levels per channel (a
+//! seeded, shifted window of one of 8 pre-drawn noise fields, which keeps rendering at ~1 ms).
 //! Simplification: the perspective elongation of an off-axis sphere (an ellipse whose centre
 //! lies ≤ 0.3 px off the projected centre at these distances) is not modelled.
 //!
@@ -254,7 +255,10 @@ pub struct SyntheticRig {
     rig: StereoRig,
     params: SceneParams,
     backgrounds: [Mat; 2],
-    noise: Mat,
+    /// Pre-drawn noise fields, `NOISE_MARGIN` px larger than the image each way, for
+    /// `noise_bank_std`.
+    noise_bank: Vec<Mat>,
+    noise_bank_std: Real,
     canvas: Mat,
     ball: Point3<Real>,
     pending: Option<Fault>,
@@ -314,7 +318,8 @@ impl SyntheticRig {
             rig,
             params,
             backgrounds,
-            noise: Mat::new_rows_cols_with_default(h, w, core::CV_16SC3, Scalar::all(0.0))?,
+            noise_bank: Vec::new(),
+            noise_bank_std: Real::NAN,
             canvas: Mat::new_rows_cols_with_default(h, w, core::CV_8UC3, Scalar::all(0.0))?,
             ball,
             pending: None,
@@ -607,7 +612,9 @@ impl SyntheticRig {
                 Self::draw_occluder(&mut self.canvas, px, r, fraction, direction)?;
             }
         }
-        // Seeded per frame and camera, so a frame's noise does not depend on what came before.
+        self.ensure_noise_bank()?;
+        // A window of one of the pre-drawn fields, chosen per frame and camera from the seed,
+        // so that a frame's noise does not depend on what came before.
         let seed = self
             .params
             .seed
@@ -617,25 +624,50 @@ impl SyntheticRig {
                     .wrapping_mul(2)
                     .wrapping_add(index as u64 + 1),
             );
-        let mut rng = core::RNG::new(SplitMix(seed).next_u64() | 1)?;
-        rng.fill(
-            &mut self.noise,
-            core::RNG_NORMAL,
-            &Scalar::all(0.0),
-            &Scalar::all(self.params.noise_std),
-            false,
-        )?;
-        core::add(
-            &self.canvas,
-            &self.noise,
-            out,
-            &core::no_array(),
-            core::CV_8UC3,
-        )?;
+        let mut pick = SplitMix(seed);
+        let field = &self.noise_bank[(pick.next_u64() % NOISE_FIELDS as u64) as usize];
+        let dx = (pick.next_u64() % (2 * NOISE_MARGIN as u64 + 1)) as i32;
+        let dy = (pick.next_u64() % (2 * NOISE_MARGIN as u64 + 1)) as i32;
+        let noise = Mat::roi(field, core::Rect::new(dx, dy, cam.width, cam.height))?;
+        core::add(&self.canvas, &noise, out, &core::no_array(), core::CV_8UC3)?;
         if let Some(Fault::Exposure { gain }) = fault {
             out.copy_to(&mut self.canvas)?;
             self.canvas.convert_to(out, -1, gain, 0.0)?;
         }
+        Ok(())
+    }
+}
+
+/// Number of pre-drawn noise fields.
+const NOISE_FIELDS: usize = 8;
+/// Extra size of each noise field on every side [px]; frames use a shifted window of one.
+const NOISE_MARGIN: i32 = 32;
+
+impl SyntheticRig {
+    fn ensure_noise_bank(&mut self) -> Result<(), VisionError> {
+        if self.noise_bank_std == self.params.noise_std && self.noise_bank.len() == NOISE_FIELDS {
+            return Ok(());
+        }
+        let (w, h) = (self.rig.left.width, self.rig.left.height);
+        let mut rng = core::RNG::new(SplitMix(self.params.seed ^ 0x4E01_5E00).next_u64() | 1)?;
+        self.noise_bank.clear();
+        for _ in 0..NOISE_FIELDS {
+            let mut field = Mat::new_rows_cols_with_default(
+                h + 2 * NOISE_MARGIN,
+                w + 2 * NOISE_MARGIN,
+                core::CV_16SC3,
+                Scalar::all(0.0),
+            )?;
+            rng.fill(
+                &mut field,
+                core::RNG_NORMAL,
+                &Scalar::all(0.0),
+                &Scalar::all(self.params.noise_std),
+                false,
+            )?;
+            self.noise_bank.push(field);
+        }
+        self.noise_bank_std = self.params.noise_std;
         Ok(())
     }
 }
