@@ -20,11 +20,42 @@ struct Cli {
 enum Command {
     /// Print the build's features and stages.
     Info,
+    /// Learn the ball's colour model from a sample image and a mask of its pixels.
+    #[cfg(feature = "vision")]
+    LearnModel {
+        /// sample image (BGR)
+        #[arg(long)]
+        image: std::path::PathBuf,
+        /// mask of the ball's pixels (PNG, non-zero = ball)
+        #[arg(long)]
+        mask: std::path::PathBuf,
+        /// output model file (OpenCV FileStorage .yml/.xml)
+        #[arg(long)]
+        out: std::path::PathBuf,
+    },
+    /// Track the ball in stereo image pairs: one JSON line per pair.
+    #[cfg(feature = "vision")]
+    Track {
+        /// stereo calibration (OpenCV FileStorage: image_width, image_height, K1, D1, K2, D2,
+        /// T_base_cam1, T_base_cam2)
+        #[arg(long)]
+        rig: std::path::PathBuf,
+        /// colour model from `learn-model`
+        #[arg(long)]
+        model: std::path::PathBuf,
+        /// LEFT RIGHT [LEFT RIGHT ...]
+        #[arg(required = true)]
+        images: Vec<std::path::PathBuf>,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Info => cli::info::run(),
+        #[cfg(feature = "vision")]
+        Command::LearnModel { image, mask, out } => cli::vision::learn_model(&image, &mask, &out),
+        #[cfg(feature = "vision")]
+        Command::Track { rig, model, images } => cli::vision::track(&rig, &model, &images),
     }
 }

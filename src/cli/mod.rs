@@ -1,3 +1,5 @@
 //! Subcommands of the `otg-servo` binary.
 
 pub mod info;
+#[cfg(feature = "vision")]
+pub mod vision;
