@@ -1,3 +1,4 @@
+#![cfg(feature = "vision")]
 //! Accuracy against ground truth at 1–2 m and two noise levels, compared with the stereo
 //! error formula dz ≈ z² / (f b) · dd.
 //!

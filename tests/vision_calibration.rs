@@ -1,3 +1,4 @@
+#![cfg(feature = "vision")]
 //! Camera-to-base calibration from point pairs (Kabsch / SVD).
 //!
 //! 1. Seeded random suite (`OTG_SERVO_VISION_CALIBRATION_CASES`, default 300): a random rigid

@@ -1,3 +1,4 @@
+#![cfg(feature = "vision")]
 //! Every injected fault is flagged invalid; clean frames are valid.
 //!
 //! Each case: a random ball position at 1–2 m, a clean pair from a cold tracker (must be

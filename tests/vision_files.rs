@@ -1,3 +1,4 @@
+#![cfg(feature = "vision")]
 //! Calibration and model files, the CLI tools, and bad input: errors that name the cause,
 //! never a valid flag on garbage.
 

@@ -1,3 +1,4 @@
+#![cfg(feature = "vision")]
 //! The control loop's side of the vision hand-off neither blocks nor allocates.
 //!
 //! A counting global allocator counts allocations made on threads that set the thread-local

@@ -1,3 +1,4 @@
+#![cfg(feature = "vision")]
 //! Velocity of a ball in uniform motion, against the documented noise figure of the low-pass
 //! filtered difference σ_v = (σ_p / T)(1 − α) √(2 / (1 + α)).
 //!

@@ -65,4 +65,4 @@ pub use source::{Grab, StereoFrame, StereoSource};
 #[cfg(feature = "vision")]
 pub use thread::spawn_tracker;
 #[cfg(feature = "vision")]
-pub use tracker::{BallTracker, Rejection, Tracked, TrackerConfig, Verdict};
+pub use tracker::{BallTracker, Blob, Rejection, Tracked, TrackerConfig, Verdict};

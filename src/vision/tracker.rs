@@ -1,8 +1,9 @@
 //! The ball tracker: colour segmentation per image, stereo triangulation into the robot base
 //! frame, validity gates and the velocity estimate.
 //!
-//! Per image, inside a search window around the ball's last image position (the whole image
-//! when there is none younger than `max_gap`, or when the blob touches the window's edge):
+//! Per image, inside a search window around the ball's last image position (with no fix
+//! younger than `max_gap`: around the largest candidate found on a 4× downscaled copy of the
+//! whole image; the whole image when that finds nothing or the blob touches the window edge):
 //! 3×3 Gaussian blur; BGR → HSV; saturation/value mask; hue-histogram backprojection; threshold; AND with the
 //! mask; erosion; connected components; moments of the largest one → area, centroid, spread.
 //! (The paper takes the mass centre of *all* remaining pixels; keeping the largest component
@@ -280,20 +281,30 @@ pub struct Tracked {
     pub compute_time_us: Real,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Blob {
-    area: Real,
-    second_area: Real,
-    centroid: [Real; 2],
-    compactness: Real,
-    roundness: Real,
-    brightness: Real,
-    touches_window: bool,
-    touches_image: bool,
+/// The segmented ball candidate in one image (the largest blob after erosion).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Blob {
+    /// Area of the largest blob [px²] (0: nothing segmented).
+    pub area: Real,
+    /// Area of the second-largest blob [px²].
+    pub second_area: Real,
+    /// Centroid, full-image pixel coordinates (distorted) [px].
+    pub centroid: [Real; 2],
+    /// `2π (μ20 + μ02) / m00²` (1 for a disc) [-].
+    pub compactness: Real,
+    /// Smaller / larger eigenvalue of the pixel covariance (1 for a disc) [-].
+    pub roundness: Real,
+    /// Mean HSV value of the blob's pixels [0–255].
+    pub brightness: Real,
+    /// Whether the blob touches the search window's edge.
+    pub touches_window: bool,
+    /// Whether the blob touches the image's edge.
+    pub touches_image: bool,
 }
 
 #[derive(Debug, Default)]
 struct Buffers {
+    small: Mat,
     blurred: Mat,
     hsv: Mat,
     /// `hsv` as the one-element image array `calcBackProject` takes (shares its pixels)
@@ -308,6 +319,9 @@ struct Buffers {
     centroids: Mat,
     component: Mat,
 }
+
+/// Downscaling factor of the cold-start locator.
+const COARSE: i32 = 4;
 
 #[derive(Clone, Copy, Debug)]
 struct Fix {
@@ -329,6 +343,7 @@ pub struct BallTracker {
     channels: Vector<i32>,
     ranges: Vector<f32>,
     buffers: [Buffers; 2],
+    coarse: [Buffers; 2],
     projections: [Mat; 2],
     points: [Mat; 2],
     homogeneous: Mat,
@@ -392,6 +407,7 @@ impl BallTracker {
             channels: Vector::from_slice(&[0]),
             ranges: Vector::from_slice(&[0.0, 180.0]),
             buffers: [Buffers::default(), Buffers::default()],
+            coarse: [Buffers::default(), Buffers::default()],
             projections,
             points: [
                 Mat::new_rows_cols_with_default(2, 1, core::CV_64F, Scalar::all(0.0))?,
@@ -417,6 +433,30 @@ impl BallTracker {
     pub fn reset(&mut self) {
         self.last = None;
         self.velocity.reset();
+    }
+
+    /// Segments one whole image of `camera` (no search window, no gates): the first half of
+    /// the per-image pipeline, for monocular use and for timing.
+    ///
+    /// # Errors
+    /// An empty, wrong-size or non-BGR image; an OpenCV failure.
+    pub fn segment(&mut self, camera: Camera, image: &Mat) -> Result<Blob, VisionError> {
+        check_image(image, camera, &self.rig)?;
+        let index = match camera {
+            Camera::Left => 0,
+            Camera::Right => 1,
+        };
+        let full = Rect::new(0, 0, image.cols(), image.rows());
+        Ok(self.detect(index, image, full)?.unwrap_or(Blob {
+            area: 0.0,
+            second_area: 0.0,
+            centroid: [0.0; 2],
+            compactness: 0.0,
+            roundness: 0.0,
+            brightness: 0.0,
+            touches_window: false,
+            touches_image: false,
+        }))
     }
 
     /// Like [`Self::track`], but an unusable input or an OpenCV failure gives an invalid
@@ -502,10 +542,19 @@ impl BallTracker {
         for (i, camera) in [Camera::Left, Camera::Right].into_iter().enumerate() {
             let image = if i == 0 { &frame.left } else { &frame.right };
             let full = Rect::new(0, 0, image.cols(), image.rows());
-            let window = fix.map_or(full, |f| {
-                let half = cfg.window_radii * f.radii[i] + cfg.window_margin;
-                window_around(f.pixels[i], half, full)
-            });
+            let window = match fix {
+                Some(f) => window_around(
+                    f.pixels[i],
+                    cfg.window_radii * f.radii[i] + cfg.window_margin,
+                    full,
+                ),
+                None => match self.locate_coarse(i, image)? {
+                    Some((centre, radius)) => {
+                        window_around(centre, cfg.window_radii * radius + cfg.window_margin, full)
+                    }
+                    None => full,
+                },
+            };
             let mut blob = self.detect(i, image, window)?;
             // Search the whole image when the window lost the ball or cuts through it.
             if window != full
@@ -617,40 +666,18 @@ impl BallTracker {
         image: &Mat,
         window: Rect,
     ) -> Result<Option<Blob>, VisionError> {
-        let b = &mut self.buffers[index];
         let roi = Mat::roi(image, window)?;
-        if self.config.blur_size > 1 {
-            let k = self.config.blur_size;
-            imgproc::gaussian_blur_def(&roi, &mut b.blurred, core::Size::new(k, k), 0.0)?;
-            imgproc::cvt_color_def(&b.blurred, &mut b.hsv, imgproc::COLOR_BGR2HSV)?;
-        } else {
-            imgproc::cvt_color_def(&roi, &mut b.hsv, imgproc::COLOR_BGR2HSV)?;
-        }
-        // A bare Mat passed as an image array would be read as an array of rows: hand over a
-        // one-element vector sharing the pixels (no copy).
-        if b.images.is_empty() {
-            b.images.push(std::mem::take(&mut b.hsv));
-        } else {
-            b.images.set(0, std::mem::take(&mut b.hsv))?;
-        }
-        b.hsv = b.images.get(0)?;
-        core::in_range(&b.hsv, &self.model.lower(), &self.model.upper(), &mut b.sv)?;
-        imgproc::calc_back_project(
-            &b.images,
+        let blur = self.config.blur_size;
+        let b = &mut self.buffers[index];
+        segment_into(
+            b,
+            &roi,
+            blur,
+            &self.model,
             &self.channels,
-            self.model.histogram(),
-            &mut b.backprojection,
             &self.ranges,
-            1.0,
-        )?;
-        imgproc::threshold(
-            &b.backprojection,
-            &mut b.binary,
             self.config.backprojection_threshold,
-            255.0,
-            imgproc::THRESH_BINARY,
         )?;
-        core::bitwise_and_def(&b.binary, &b.sv, &mut b.masked)?;
         imgproc::erode_def(&b.masked, &mut b.eroded, &self.kernel)?;
         // The largest 8-connected component is the ball candidate; a second one of comparable
         // size means a distractor (or a split ball) and makes the image ambiguous.
@@ -685,13 +712,6 @@ impl BallTracker {
                 touches_image: false,
             }));
         }
-        core::compare(
-            &b.labels,
-            &Scalar::all(Real::from(best)),
-            &mut b.component,
-            core::CMP_EQ,
-        )?;
-        let m = imgproc::moments(&b.component, true)?;
         let stat =
             |field: i32| -> Result<i32, VisionError> { Ok(*b.stats.at_2d::<i32>(best, field)?) };
         let (x, y) = (stat(imgproc::CC_STAT_LEFT)?, stat(imgproc::CC_STAT_TOP)?);
@@ -699,6 +719,15 @@ impl BallTracker {
             stat(imgproc::CC_STAT_WIDTH)?,
             stat(imgproc::CC_STAT_HEIGHT)?,
         );
+        // Mask, moments and brightness of the component, inside its bounding box only.
+        let bbox = Rect::new(x, y, w, h);
+        core::compare(
+            &Mat::roi(&b.labels, bbox)?,
+            &Scalar::all(Real::from(best)),
+            &mut b.component,
+            core::CMP_EQ,
+        )?;
+        let m = imgproc::moments(&b.component, true)?;
         let at_left = x == 0;
         let at_top = y == 0;
         let at_right = x + w == window.width;
@@ -708,13 +737,13 @@ impl BallTracker {
             || (at_top && window.y == 0)
             || (at_right && window.x + window.width == image.cols())
             || (at_bottom && window.y + window.height == image.rows());
-        let brightness = core::mean(&b.hsv, &b.component)?[2];
+        let brightness = core::mean(&Mat::roi(&b.hsv, bbox)?, &b.component)?[2];
         Ok(Some(Blob {
             area: m.m00,
             second_area: Real::from(second_area),
             centroid: [
-                m.m10 / m.m00 + Real::from(window.x),
-                m.m01 / m.m00 + Real::from(window.y),
+                m.m10 / m.m00 + Real::from(window.x + x),
+                m.m01 / m.m00 + Real::from(window.y + y),
             ],
             compactness: TAU * (m.mu20 + m.mu02) / (m.m00 * m.m00),
             roundness: roundness(m.mu20, m.mu11, m.mu02),
@@ -722,6 +751,56 @@ impl BallTracker {
             touches_window,
             touches_image,
         }))
+    }
+
+    /// Locates the largest candidate blob on a 4× downscaled copy of the whole image: the
+    /// cold-start search, which then runs the full pipeline in a window around it. Returns the
+    /// centre and the radius estimate, full-resolution pixels.
+    fn locate_coarse(
+        &mut self,
+        index: usize,
+        image: &Mat,
+    ) -> Result<Option<([Real; 2], Real)>, VisionError> {
+        let c = &mut self.coarse[index];
+        let size = core::Size::new(image.cols() / COARSE, image.rows() / COARSE);
+        imgproc::resize(image, &mut c.small, size, 0.0, 0.0, imgproc::INTER_AREA)?;
+        let src = std::mem::take(&mut c.small);
+        let result = segment_into(
+            c,
+            &src,
+            1,
+            &self.model,
+            &self.channels,
+            &self.ranges,
+            self.config.backprojection_threshold,
+        );
+        c.small = src;
+        result?;
+        let count = imgproc::connected_components_with_stats(
+            &c.masked,
+            &mut c.labels,
+            &mut c.stats,
+            &mut c.centroids,
+            8,
+            core::CV_32S,
+        )?;
+        let mut best: Option<(i32, i32)> = None;
+        for label in 1..count {
+            let area = *c.stats.at_2d::<i32>(label, imgproc::CC_STAT_AREA)?;
+            if best.is_none_or(|(_, a)| area > a) {
+                best = Some((label, area));
+            }
+        }
+        let Some((label, area)) = best.filter(|&(_, a)| a >= 2) else {
+            return Ok(None);
+        };
+        let scale = Real::from(COARSE);
+        let cx = *c.centroids.at_2d::<f64>(label, 0)?;
+        let cy = *c.centroids.at_2d::<f64>(label, 1)?;
+        Ok(Some((
+            [(cx + 0.5) * scale - 0.5, (cy + 0.5) * scale - 0.5],
+            (Real::from(area) / PI).sqrt() * scale,
+        )))
     }
 
     fn triangulate(&mut self, ideal: [[Real; 2]; 2]) -> Result<Option<Point3<Real>>, VisionError> {
@@ -751,6 +830,51 @@ impl BallTracker {
         let p = Point3::new(get(0)? / w, get(1)? / w, get(2)? / w);
         Ok(p.coords.iter().all(|c| c.is_finite()).then_some(p))
     }
+}
+
+/// Blur (if `blur` > 1), HSV, saturation/value gate, hue backprojection, threshold, AND:
+/// the binary candidate mask of `src` in `b.masked`.
+fn segment_into(
+    b: &mut Buffers,
+    src: &impl core::ToInputArray,
+    blur: i32,
+    model: &ColorModel,
+    channels: &Vector<i32>,
+    ranges: &Vector<f32>,
+    threshold: Real,
+) -> Result<(), VisionError> {
+    if blur > 1 {
+        imgproc::gaussian_blur_def(src, &mut b.blurred, core::Size::new(blur, blur), 0.0)?;
+        imgproc::cvt_color_def(&b.blurred, &mut b.hsv, imgproc::COLOR_BGR2HSV)?;
+    } else {
+        imgproc::cvt_color_def(src, &mut b.hsv, imgproc::COLOR_BGR2HSV)?;
+    }
+    // A bare Mat passed as an image array would be read as an array of rows: hand over a
+    // one-element vector sharing the pixels (no copy).
+    if b.images.is_empty() {
+        b.images.push(std::mem::take(&mut b.hsv));
+    } else {
+        b.images.set(0, std::mem::take(&mut b.hsv))?;
+    }
+    b.hsv = b.images.get(0)?;
+    core::in_range(&b.hsv, &model.lower(), &model.upper(), &mut b.sv)?;
+    imgproc::calc_back_project(
+        &b.images,
+        channels,
+        model.histogram(),
+        &mut b.backprojection,
+        ranges,
+        1.0,
+    )?;
+    imgproc::threshold(
+        &b.backprojection,
+        &mut b.binary,
+        threshold,
+        255.0,
+        imgproc::THRESH_BINARY,
+    )?;
+    core::bitwise_and_def(&b.binary, &b.sv, &mut b.masked)?;
+    Ok(())
 }
 
 /// Smaller / larger eigenvalue of the 2×2 covariance [[μ20 μ11] [μ11 μ02]].
