@@ -58,7 +58,7 @@ struct Line {
 /// Pairs are taken as consecutive frames at 60 Hz (so the search window and the jump gate
 /// apply); an unreadable image gives an invalid line naming it.
 pub fn track(rig: &Path, model: &Path, images: &[PathBuf]) -> anyhow::Result<()> {
-    if images.is_empty() || images.len() % 2 != 0 {
+    if images.is_empty() || !images.len().is_multiple_of(2) {
         bail!(
             "expected LEFT RIGHT image pairs, got {} path(s)",
             images.len()

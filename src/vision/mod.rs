@@ -23,6 +23,9 @@
 //! [`TargetMeasurement`] and the OpenCV-free parts are always compiled (the supervisor needs
 //! them without OpenCV); the rest is behind the `vision` feature.
 
+// Gates are written `!(x <= limit)` on purpose: a NaN figure must fail every gate.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod calibration;
 mod camera;
 mod error;
