@@ -18,6 +18,7 @@
 //! | `rig` | [`SyntheticRig`]: rendered images, seeded noise, faults, ground truth | yes |
 //! | `tracker` | [`BallTracker`]: segmentation, triangulation, gates, velocity | yes |
 //! | `thread` | [`spawn_tracker`]: the vision thread | yes |
+//! | `simulated` | [`SimulatedVision`]: rig + tracker + delay line in simulated time | yes |
 //! | `camera_source` | real cameras over `videoio` | feature `camera` |
 //!
 //! [`TargetMeasurement`] and the OpenCV-free parts are always compiled (the supervisor needs
@@ -42,6 +43,8 @@ mod rig;
 #[cfg(feature = "vision")]
 mod rig_file;
 #[cfg(feature = "vision")]
+mod simulated;
+#[cfg(feature = "vision")]
 mod source;
 #[cfg(feature = "vision")]
 mod storage;
@@ -63,6 +66,8 @@ pub use camera_source::VideoCaptureSource;
 pub use model::{ColorModel, ColorModelParams, MIN_MODEL_PIXELS};
 #[cfg(feature = "vision")]
 pub use rig::{Cameras, Fault, FaultKind, GroundTruth, SceneParams, SyntheticRig};
+#[cfg(feature = "vision")]
+pub use simulated::SimulatedVision;
 #[cfg(feature = "vision")]
 pub use source::{Grab, StereoFrame, StereoSource};
 #[cfg(feature = "vision")]
