@@ -1,8 +1,8 @@
 //! Per-frame tracking cost at 640×480: one image, a stereo pair from a cold start (whole-image
 //! search) and a stereo pair while tracking (search window), on pre-rendered frames of the
-//! synthetic rig (noise σ = 4 and 12). Side by side in the same run: the nalgebra DLT that
-//! cross-checks OpenCV `triangulatePoints`, and the rig's rendering cost. Goal: a stereo pair
-//! ≤ 3 ms.
+//! synthetic rig (noise σ = 4 and 12). Side by side in the same run: OpenCV
+//! `triangulatePoints` against the nalgebra DLT that cross-checks it, and the rig's rendering
+//! cost. Goal: a stereo pair ≤ 3 ms.
 //!
 //! Run: `cargo bench --bench vision`.
 

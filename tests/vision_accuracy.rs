@@ -160,3 +160,38 @@ fn accuracy_follows_the_stereo_error_formula_at_two_noise_levels() {
         );
     }
 }
+
+#[test]
+fn opencv_triangulation_agrees_with_an_independent_dlt() {
+    let (rig, mut tracker) = setup(4.0, 23);
+    let cams = *rig.rig();
+    let mut draw = uniform(0xD17);
+    for case in 0..200 {
+        let p = rig
+            .random_visible_position(1.0 + draw(), 0.0, &mut draw)
+            .expect("position");
+        let (Some(l), Some(r)) = (cams.left.project_ideal(&p), cams.right.project_ideal(&p)) else {
+            panic!("case {case}: not visible");
+        };
+        // Exact pixels: both recover the point; perturbed pixels: both give the same answer.
+        let cv = tracker
+            .triangulate([l, r])
+            .expect("opencv")
+            .expect("finite");
+        assert!(
+            (cv - p).norm() < 1e-9,
+            "case {case}: OpenCV off by {}",
+            (cv - p).norm()
+        );
+        let noisy = [
+            [l[0] + draw() - 0.5, l[1] + draw() - 0.5],
+            [r[0] + draw() - 0.5, r[1]],
+        ];
+        let cv = tracker.triangulate(noisy).expect("opencv").expect("finite");
+        let dlt = cams.triangulate_dlt(noisy[0], noisy[1]).expect("dlt");
+        assert!(
+            (cv - dlt).norm() < 1e-6,
+            "case {case}: OpenCV {cv:?} vs DLT {dlt:?}"
+        );
+    }
+}

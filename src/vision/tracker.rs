@@ -803,7 +803,15 @@ impl BallTracker {
         )))
     }
 
-    fn triangulate(&mut self, ideal: [[Real; 2]; 2]) -> Result<Option<Point3<Real>>, VisionError> {
+    /// Triangulates two ideal (undistorted) pixels with OpenCV `triangulatePoints` and the
+    /// rig's projection matrices: the point in the base frame, `None` at infinity.
+    ///
+    /// # Errors
+    /// An OpenCV failure.
+    pub fn triangulate(
+        &mut self,
+        ideal: [[Real; 2]; 2],
+    ) -> Result<Option<Point3<Real>>, VisionError> {
         for (m, uv) in self.points.iter_mut().zip(ideal) {
             *m.at_2d_mut::<f64>(0, 0)? = uv[0];
             *m.at_2d_mut::<f64>(1, 0)? = uv[1];
