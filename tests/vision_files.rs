@@ -329,3 +329,14 @@ fn tracker_rejects_a_bad_configuration() {
     let e = BallTracker::new(*r2.rig(), model, config).expect_err("even kernel");
     assert!(e.to_string().contains("erosion_size"), "{e}");
 }
+
+#[test]
+fn a_bad_sample_image_is_named_as_such() {
+    let mask =
+        Mat::new_rows_cols_with_default(480, 640, core::CV_8UC1, Scalar::all(255.0)).expect("mat");
+    let e =
+        ColorModel::learn(&Mat::default(), &mask, ColorModelParams::default()).expect_err("empty");
+    assert!(e.to_string().contains("sample image is empty"), "{e}");
+    let e = ColorModel::learn(&mask, &mask, ColorModelParams::default()).expect_err("grey");
+    assert!(e.to_string().contains("not 8-bit BGR"), "{e}");
+}

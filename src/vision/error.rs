@@ -141,6 +141,14 @@ pub enum VisionError {
         /// the OpenCV type code found
         cv_type: i32,
     },
+    /// The colour model's sample image is unusable.
+    #[error("colour model: the sample image {reason} (OpenCV type {cv_type}; need CV_8UC3 = 16)")]
+    BadSample {
+        /// what is wrong
+        reason: &'static str,
+        /// the OpenCV type code found
+        cv_type: i32,
+    },
     /// A colour-model mask selects too few usable ball pixels.
     #[error(
         "colour model: the mask selects {pixels} usable pixels (saturation/value gates applied), need at least {needed}"

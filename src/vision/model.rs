@@ -47,25 +47,16 @@ pub struct ColorModel {
     value_mean: Real,
 }
 
-impl Clone for ColorModel {
-    fn clone(&self) -> Self {
-        Self {
-            params: self.params,
-            histogram: self.histogram.try_clone().unwrap_or_default(),
-            value_mean: self.value_mean,
-        }
-    }
-}
-
 fn check_bgr(image: &Mat) -> Result<(), VisionError> {
     if image.empty() {
-        return Err(VisionError::EmptyImage {
-            camera: crate::vision::Camera::Left,
+        return Err(VisionError::BadSample {
+            reason: "is empty",
+            cv_type: image.typ(),
         });
     }
     if image.typ() != core::CV_8UC3 {
-        return Err(VisionError::WrongImageType {
-            camera: crate::vision::Camera::Left,
+        return Err(VisionError::BadSample {
+            reason: "is not 8-bit BGR",
             cv_type: image.typ(),
         });
     }
