@@ -7,7 +7,8 @@
 //! directly in the base frame.
 
 use nalgebra::{
-    Isometry3, Matrix3, Matrix3x4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+    Isometry3, Matrix3, Matrix3x4, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion,
+    Vector3,
 };
 
 use crate::Real;
@@ -234,6 +235,145 @@ impl PinholeCamera {
     }
 }
 
+/// The rigid transform of a homogeneous 4×4 matrix `[R t; 0 0 0 1]`, or a description of
+/// why it is not one (`R` must be orthonormal with det +1 within 1e-6).
+pub(crate) fn rigid_from_homogeneous(h: &Matrix4<Real>) -> Result<Isometry3<Real>, String> {
+    let r: Matrix3<Real> = h.fixed_view::<3, 3>(0, 0).into_owned();
+    let ortho = (r.transpose() * r - Matrix3::identity()).abs().max();
+    let det = r.determinant();
+    let bottom = h[(3, 0)].abs() + h[(3, 1)].abs() + h[(3, 2)].abs() + (h[(3, 3)] - 1.0).abs();
+    if !(ortho <= 1e-6 && (det - 1.0).abs() <= 1e-6 && bottom <= 1e-9) {
+        return Err(format!(
+            "|RᵀR − I| = {ortho:.2e}, det R = {det:.6}, bottom row ({}, {}, {}, {})",
+            h[(3, 0)],
+            h[(3, 1)],
+            h[(3, 2)],
+            h[(3, 3)]
+        ));
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(
+        Translation3::new(h[(0, 3)], h[(1, 3)], h[(2, 3)]),
+        rotation,
+    ))
+}
+
+/// The stereo calibration as plain data with the calibration file's field names, for a
+/// scenario file (TOML / JSON via serde). Matrices are row-major; distortion rows hold 4 or 5
+/// coefficients (k1 k2 p1 p2 [k3]). Convert with `StereoRig::try_from`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[allow(non_snake_case)]
+pub struct StereoRigSpec {
+    /// image width [px]
+    pub image_width: i32,
+    /// image height [px]
+    pub image_height: i32,
+    /// camera 1 intrinsics `[fx 0 cx; 0 fy cy; 0 0 1]` [px]
+    pub K1: [[Real; 3]; 3],
+    /// camera 1 distortion
+    pub D1: Vec<Real>,
+    /// camera 2 intrinsics [px]
+    pub K2: [[Real; 3]; 3],
+    /// camera 2 distortion
+    pub D2: Vec<Real>,
+    /// pose of camera 1 in the base frame, homogeneous 4×4 [m]
+    pub T_base_cam1: [[Real; 4]; 4],
+    /// pose of camera 2 in the base frame, homogeneous 4×4 [m]
+    pub T_base_cam2: [[Real; 4]; 4],
+}
+
+impl TryFrom<&StereoRigSpec> for StereoRig {
+    type Error = VisionError;
+
+    /// Validates and converts (same rules as the calibration file).
+    fn try_from(spec: &StereoRigSpec) -> Result<Self, VisionError> {
+        let camera =
+            |k: &[[Real; 3]; 3], d: &[Real], t: &[[Real; 4]; 4], names: [&'static str; 3]| {
+                let skew = k[0][1].abs()
+                    + k[1][0].abs()
+                    + k[2][0].abs()
+                    + k[2][1].abs()
+                    + (k[2][2] - 1.0).abs();
+                if !(skew <= 1e-9) {
+                    return Err(VisionError::InvalidParameter {
+                        field: names[0],
+                        value: skew,
+                        reason: "intrinsics must be [fx 0 cx; 0 fy cy; 0 0 1]",
+                    });
+                }
+                if !(d.len() == 4 || d.len() == 5) {
+                    return Err(VisionError::InvalidParameter {
+                        field: names[1],
+                        value: d.len() as Real,
+                        reason: "distortion needs 4 or 5 coefficients (k1 k2 p1 p2 [k3])",
+                    });
+                }
+                let mut distortion = [0.0; 5];
+                distortion[..d.len()].copy_from_slice(d);
+                let h = Matrix4::from_fn(|r, c| t[r][c]);
+                let base_from_camera =
+                    rigid_from_homogeneous(&h).map_err(|_| VisionError::InvalidParameter {
+                        field: names[2],
+                        value: h.fixed_view::<3, 3>(0, 0).determinant(),
+                        reason: "must be a rigid transform [R t; 0 0 0 1] (value: det R)",
+                    })?;
+                let cam = PinholeCamera {
+                    intrinsics: Intrinsics {
+                        fx: k[0][0],
+                        fy: k[1][1],
+                        cx: k[0][2],
+                        cy: k[1][2],
+                    },
+                    distortion,
+                    base_from_camera,
+                    width: spec.image_width,
+                    height: spec.image_height,
+                };
+                cam.validate()?;
+                Ok(cam)
+            };
+        let rig = Self {
+            left: camera(
+                &spec.K1,
+                &spec.D1,
+                &spec.T_base_cam1,
+                ["K1", "D1", "T_base_cam1"],
+            )?,
+            right: camera(
+                &spec.K2,
+                &spec.D2,
+                &spec.T_base_cam2,
+                ["K2", "D2", "T_base_cam2"],
+            )?,
+        };
+        rig.validate()?;
+        Ok(rig)
+    }
+}
+
+impl From<&StereoRig> for StereoRigSpec {
+    fn from(rig: &StereoRig) -> Self {
+        let k = |c: &PinholeCamera| {
+            let m = c.intrinsics.matrix();
+            [0, 1, 2].map(|r| [0, 1, 2].map(|col| m[(r, col)]))
+        };
+        let t = |c: &PinholeCamera| {
+            let m = c.base_from_camera.to_homogeneous();
+            [0, 1, 2, 3].map(|r| [0, 1, 2, 3].map(|col| m[(r, col)]))
+        };
+        Self {
+            image_width: rig.left.width,
+            image_height: rig.left.height,
+            K1: k(&rig.left),
+            D1: rig.left.distortion.to_vec(),
+            K2: k(&rig.right),
+            D2: rig.right.distortion.to_vec(),
+            T_base_cam1: t(&rig.left),
+            T_base_cam2: t(&rig.right),
+        }
+    }
+}
+
 /// A calibrated stereo pair.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StereoRig {
@@ -359,6 +499,35 @@ mod tests {
         let px = rig.left.project_ideal(&above).unwrap_or([0.0; 2]);
         assert!(px[1] < 239.5, "{px:?}");
         assert!((rig.baseline() - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn scenario_spec_round_trips_through_toml() {
+        let rig = StereoRig::example();
+        let text = toml::to_string(&StereoRigSpec::from(&rig)).unwrap_or_default();
+        let spec: StereoRigSpec = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let back = StereoRig::try_from(&spec).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            (back.right.base_from_camera.to_homogeneous()
+                - rig.right.base_from_camera.to_homogeneous())
+            .abs()
+            .max()
+                < 1e-12
+        );
+        let mut bad = spec.clone();
+        bad.T_base_cam2[0][0] = 3.0;
+        let e = StereoRig::try_from(&bad)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("T_base_cam2"), "{e}");
+        let mut bad = spec;
+        bad.K1[0][0] = 0.0;
+        let e = StereoRig::try_from(&bad)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("fx"), "{e}");
     }
 
     #[test]

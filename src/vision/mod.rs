@@ -54,7 +54,7 @@ mod thread;
 mod tracker;
 
 pub use calibration::{RigidFit, fit_rigid_transform};
-pub use camera::{Intrinsics, PinholeCamera, StereoRig};
+pub use camera::{Intrinsics, PinholeCamera, StereoRig, StereoRigSpec};
 pub use error::{CalibrationError, Camera, VisionError};
 pub use handoff::{DelayLine, DelayLineFull, MailboxReader, MailboxWriter, mailbox};
 pub use measurement::{MeasurementQuality, TargetMeasurement};

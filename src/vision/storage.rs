@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix4};
 use opencv::core::{self, FileNode, FileStorage, Mat};
 use opencv::prelude::*;
 
@@ -193,25 +193,7 @@ pub(crate) fn pose(
         return Err(bad(format!("{}×{}", m.nrows(), m.ncols())));
     }
     let h = Matrix4::from_fn(|r, c| m[(r, c)]);
-    let r: Matrix3<Real> = h.fixed_view::<3, 3>(0, 0).into_owned();
-    let ortho = (r.transpose() * r - Matrix3::identity()).abs().max();
-    let det = r.determinant();
-    let bottom =
-        (h[(3, 0)].abs() + h[(3, 1)].abs() + h[(3, 2)].abs() + (h[(3, 3)] - 1.0).abs()).max(0.0);
-    if ortho > 1e-6 || (det - 1.0).abs() > 1e-6 || bottom > 1e-9 {
-        return Err(bad(format!(
-            "|RᵀR − I| = {ortho:.2e}, det R = {det:.6}, bottom row ({}, {}, {}, {})",
-            h[(3, 0)],
-            h[(3, 1)],
-            h[(3, 2)],
-            h[(3, 3)]
-        )));
-    }
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    Ok(Isometry3::from_parts(
-        Translation3::new(h[(0, 3)], h[(1, 3)], h[(2, 3)]),
-        rotation,
-    ))
+    crate::vision::camera::rigid_from_homogeneous(&h).map_err(bad)
 }
 
 /// Writes a matrix field from row-major f64 values.
