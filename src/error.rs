@@ -17,4 +17,7 @@ pub enum Error {
     /// Target supervisor configuration.
     #[error(transparent)]
     Target(#[from] crate::target::TargetError),
+    /// A vision-stage error (calibration files, colour models, images).
+    #[error("vision: {0}")]
+    Vision(#[from] crate::vision::VisionError),
 }

@@ -2,3 +2,5 @@
 
 pub mod dynamics;
 pub mod info;
+#[cfg(feature = "vision")]
+pub mod vision;
