@@ -14,4 +14,7 @@ pub enum Error {
     /// The robot model could not be loaded (URDF problem, unknown joint or frame).
     #[error("robot model: {0}")]
     Model(#[from] crate::model::LoadError),
+    /// The plant could not be built (model unsupported, bad configuration or initial state).
+    #[error("plant: {0}")]
+    Plant(#[from] crate::plant::PlantError),
 }

@@ -1,0 +1,334 @@
+//! The rapier plant against the model's own dynamics (ABA integrated by RK4 at a small step),
+//! plus gravity compensation, the initial acceleration of an applied torque, determinism, command
+//! handling and set-up errors.
+//!
+//! Measured deviations are printed (`cargo test --profile test-opt --test plant_rapier -- --nocapture`).
+
+use nalgebra::SVector;
+use otg_servo::model::{Data, Model, aba, generalized_gravity};
+use otg_servo::plant::{
+    CommandStatus, JointStops, Plant, PlantError, RapierConfig, RapierPlant, StepStatus,
+};
+
+const LWR: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/robots/kuka_lwr4/kuka_lwr4.urdf"
+);
+
+type V7 = SVector<f64, 7>;
+
+fn lwr() -> Model {
+    match Model::from_urdf(LWR) {
+        Ok(m) => m,
+        Err(e) => panic!("cannot load {LWR}: {e}"),
+    }
+}
+
+fn plant(model: &Model, config: RapierConfig<7>, q0: &V7, v0: &V7) -> RapierPlant<7> {
+    match RapierPlant::<7>::new(model, config, q0, v0) {
+        Ok(p) => p,
+        Err(e) => panic!("cannot build the plant: {e}"),
+    }
+}
+
+/// The reference: q̈ = ABA(q, q̇, τ) integrated by classic RK4 at step `h`.
+struct Rk4 {
+    data: Data,
+    q: V7,
+    v: V7,
+}
+
+impl Rk4 {
+    fn new(model: &Model, q: V7, v: V7) -> Self {
+        Self {
+            data: Data::new(model),
+            q,
+            v,
+        }
+    }
+
+    fn acc(&mut self, model: &Model, q: &V7, v: &V7, tau: &V7) -> V7 {
+        match aba(
+            model,
+            &mut self.data,
+            q.as_slice(),
+            v.as_slice(),
+            tau.as_slice(),
+        ) {
+            Ok(a) => V7::from_column_slice(a.as_slice()),
+            Err(e) => panic!("aba failed: {e}"),
+        }
+    }
+
+    fn step(&mut self, model: &Model, tau: &V7, h: f64) {
+        let (q, v) = (self.q, self.v);
+        let a1 = self.acc(model, &q, &v, tau);
+        let (q2, v2) = (q + v * (h / 2.0), v + a1 * (h / 2.0));
+        let a2 = self.acc(model, &q2, &v2, tau);
+        let (q3, v3) = (q + v2 * (h / 2.0), v + a2 * (h / 2.0));
+        let a3 = self.acc(model, &q3, &v3, tau);
+        let (q4, v4) = (q + v3 * h, v + a3 * h);
+        let a4 = self.acc(model, &q4, &v4, tau);
+        self.q = q + (v + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0);
+        self.v = v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
+    }
+}
+
+fn max_abs(x: &V7) -> f64 {
+    x.amax()
+}
+
+/// Deviation of the rapier plant from ABA + RK4 (0.1 ms) in free motion from rest under gravity,
+/// zero torque: max |Δq| [rad] up to each of `checkpoints` [steps], and the largest joint travel.
+fn free_motion_deviation(
+    model: &Model,
+    q0: V7,
+    substeps: usize,
+    checkpoints: &[usize],
+) -> (Vec<f64>, f64) {
+    let config = RapierConfig::<7> {
+        substeps,
+        joint_stops: JointStops::None,
+        ..RapierConfig::default()
+    };
+    let mut p = plant(model, config, &q0, &V7::zeros());
+    let mut r = Rk4::new(model, q0, V7::zeros());
+    let zero = V7::zeros();
+    let (mut dq, mut travel) = (0.0f64, 0.0f64);
+    let mut out = Vec::new();
+    let last = checkpoints.iter().copied().max().unwrap_or(0);
+    for k in 1..=last {
+        assert_eq!(p.command(&zero), CommandStatus::Applied);
+        assert_eq!(p.step(), StepStatus::Ok);
+        for _ in 0..10 {
+            r.step(model, &zero, 1e-4);
+        }
+        let m = p.measurement();
+        assert!((m.time - k as f64 * 1e-3).abs() < 1e-12);
+        dq = dq.max(max_abs(&(m.q - r.q)));
+        travel = travel.max(max_abs(&(r.q - q0)));
+        if checkpoints.contains(&k) {
+            out.push(dq);
+        }
+    }
+    (out, travel)
+}
+
+#[test]
+fn free_motion_from_rest_matches_aba_rk4_over_one_second() {
+    // With an armature of 0.05 kg·m² per joint (a rotor-like inertia, set in the model and taken
+    // over by the plant) the free fall is moderate: the arm swings down through ~3 rad at up to
+    // ~6 rad/s within 1 s.
+    let mut model = lwr();
+    if let Err(e) = model.set_armature(&[0.05; 7]) {
+        panic!("armature: {e}");
+    }
+    let q0 = V7::from_column_slice(&[0.0, 1.57, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let (d4, travel) = free_motion_deviation(&model, q0, 4, &[250, 1000]);
+    let (d16, _) = free_motion_deviation(&model, q0, 16, &[250, 1000]);
+    println!(
+        "free fall, armature 0.05: max |Δq| up to 0.25 s / 1 s = {:.2e} / {:.2e} rad (4 substeps), {:.2e} / {:.2e} rad (16 substeps); travel {travel:.2} rad",
+        d4[0], d4[1], d16[0], d16[1]
+    );
+    assert!(travel > 1.0, "the arm did move");
+    assert!(d4[1] < 5e-3, "4 substeps: {:e} rad over 1 s", d4[1]);
+    // First-order convergence to the model's dynamics: a modelling error would not shrink.
+    assert!(
+        d16[1] < d4[1] / 3.0,
+        "16 substeps: {:e} vs {:e}",
+        d16[1],
+        d4[1]
+    );
+}
+
+#[test]
+fn free_fall_without_armature_converges_to_the_model() {
+    // The CAD model alone (no armature): diag(M) at A6 is ~1e-4 kg·m², so the falling arm whips
+    // the wrist to ~50 rad/s within 1 s and any first-order integrator drifts visibly; the plant
+    // still converges to the model as the substep shrinks.
+    let model = lwr();
+    let q0 = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let (d4, travel) = free_motion_deviation(&model, q0, 4, &[100, 250, 1000]);
+    let (d16, _) = free_motion_deviation(&model, q0, 16, &[100, 250, 1000]);
+    println!(
+        "free fall, no armature: max |Δq| up to 0.1 / 0.25 / 1 s = {:.2e} / {:.2e} / {:.2e} rad (4 substeps), {:.2e} / {:.2e} / {:.2e} rad (16 substeps); travel {travel:.2} rad",
+        d4[0], d4[1], d4[2], d16[0], d16[1], d16[2]
+    );
+    assert!(d4[1] < 2e-3, "4 substeps, 0.25 s: {:e} rad", d4[1]);
+    for k in 0..3 {
+        assert!(
+            d16[k] < d4[k] / 3.0,
+            "checkpoint {k}: {:e} vs {:e}",
+            d16[k],
+            d4[k]
+        );
+    }
+}
+
+#[test]
+fn gravity_compensation_holds_the_pose() {
+    let model = lwr();
+    let mut data = Data::new(&model);
+    for q0 in [
+        V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]),
+        V7::from_column_slice(&[0.4, -0.9, 0.7, 1.3, -1.1, -0.5, 2.0]),
+    ] {
+        let mut p = plant(&model, RapierConfig::default(), &q0, &V7::zeros());
+        let mut drift = 0.0f64;
+        for _ in 0..1000 {
+            let m = p.measurement();
+            let g = match generalized_gravity(&model, &mut data, m.q.as_slice()) {
+                Ok(g) => V7::from_column_slice(g.as_slice()),
+                Err(e) => panic!("gravity: {e}"),
+            };
+            assert_eq!(p.command(&g), CommandStatus::Applied);
+            assert_eq!(p.step(), StepStatus::Ok);
+            drift = drift.max(max_abs(&(p.measurement().q - q0)));
+        }
+        println!("gravity compensation at {q0:?}: max |q − q0| over 1 s = {drift:.3e} rad");
+        assert!(drift < 1e-5, "drift {drift:e} rad");
+    }
+}
+
+#[test]
+fn a_joint_torque_gives_the_model_acceleration() {
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let q0 = V7::from_column_slice(&[0.3, 0.6, -0.2, -1.2, 0.4, 0.8, -0.3]);
+    let g = match generalized_gravity(&model, &mut data, q0.as_slice()) {
+        Ok(g) => V7::from_column_slice(g.as_slice()),
+        Err(e) => panic!("gravity: {e}"),
+    };
+    let mut worst = 0.0f64;
+    for j in 0..7 {
+        let extra = 0.5 * model.bodies()[j].joint.limits.effort.min(10.0);
+        let mut tau = g;
+        tau[j] += extra;
+        let expected = match aba(&model, &mut data, q0.as_slice(), &[0.0; 7], tau.as_slice()) {
+            Ok(a) => V7::from_column_slice(a.as_slice()),
+            Err(e) => panic!("aba: {e}"),
+        };
+        let mut p = plant(&model, RapierConfig::default(), &q0, &V7::zeros());
+        assert_eq!(p.command(&tau), CommandStatus::Applied);
+        assert_eq!(p.step(), StepStatus::Ok);
+        let measured = p.measurement().v / p.period();
+        let rel = max_abs(&(measured - expected)) / max_abs(&expected);
+        println!(
+            "τ_{j} += {extra} N·m: max |q̈_rapier − M⁻¹τ| / max |M⁻¹τ| = {rel:.3e} (|q̈| up to {:.3e} rad/s²)",
+            max_abs(&expected)
+        );
+        worst = worst.max(rel);
+    }
+    assert!(worst < 1e-2, "worst relative acceleration error {worst:e}");
+}
+
+fn run_profile(model: &Model) -> Vec<(f64, V7, V7)> {
+    let q0 = V7::from_column_slice(&[0.1, 0.5, -0.1, -1.0, 0.2, 0.7, 0.0]);
+    let mut p = plant(model, RapierConfig::default(), &q0, &V7::zeros());
+    let mut log = Vec::with_capacity(500);
+    for k in 0..500 {
+        let t = k as f64 * 1e-3;
+        let tau = V7::from_fn(|j, _| (3.0 + j as f64) * (7.0 * t + j as f64).sin());
+        p.command(&tau);
+        assert_eq!(p.step(), StepStatus::Ok);
+        let m = p.measurement();
+        log.push((m.time, m.q, m.v));
+    }
+    log
+}
+
+#[test]
+fn two_runs_are_bit_identical() {
+    let model = lwr();
+    let a = run_profile(&model);
+    let b = run_profile(&model);
+    assert_eq!(a.len(), b.len());
+    for ((ta, qa, va), (tb, qb, vb)) in a.iter().zip(&b) {
+        assert_eq!(ta.to_bits(), tb.to_bits());
+        for j in 0..7 {
+            assert_eq!(qa[j].to_bits(), qb[j].to_bits(), "q[{j}] at t = {ta}");
+            assert_eq!(va[j].to_bits(), vb[j].to_bits(), "v[{j}] at t = {ta}");
+        }
+    }
+    // The run did move (a determinism test of a robot at rest would prove nothing).
+    let last = a.last().map(|x| x.1).unwrap_or_else(V7::zeros);
+    assert!(max_abs(&(last - a[0].1)) > 1e-2);
+}
+
+#[test]
+fn commands_are_clamped_or_refused() {
+    let model = lwr();
+    let q0 = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let mut p = plant(&model, RapierConfig::default(), &q0, &V7::zeros());
+    let mut tau = V7::zeros();
+    tau[1] = 500.0;
+    tau[5] = -100.0;
+    assert_eq!(
+        p.command(&tau),
+        CommandStatus::Saturated {
+            joints: (1 << 1) | (1 << 5)
+        }
+    );
+    assert_eq!(p.step(), StepStatus::Ok);
+    let m = p.measurement();
+    assert_eq!(m.tau[1], 176.0);
+    assert_eq!(m.tau[5], -38.0);
+    let mut bad = V7::zeros();
+    bad[3] = f64::NAN;
+    assert_eq!(p.command(&bad), CommandStatus::NonFinite { joint: 3 });
+    assert_eq!(p.step(), StepStatus::Ok);
+    assert_eq!(
+        p.measurement().tau,
+        m.tau,
+        "the last accepted torque is kept"
+    );
+    assert!((p.measurement().time - 2e-3).abs() < 1e-15);
+}
+
+#[test]
+fn set_up_errors_name_the_problem() {
+    let model = lwr();
+    let q0 = V7::zeros();
+    match RapierPlant::<6>::new(
+        &model,
+        RapierConfig::default(),
+        &SVector::zeros(),
+        &SVector::zeros(),
+    ) {
+        Err(PlantError::DofMismatch {
+            expected: 6,
+            found: 7,
+            ..
+        }) => {}
+        other => panic!("expected DofMismatch, got {:?}", other.err()),
+    }
+    let mut config = RapierConfig::<7>::default();
+    config.damping[2] = -1.0;
+    match RapierPlant::new(&model, config, &q0, &q0) {
+        Err(PlantError::InvalidConfig { field, .. }) => assert_eq!(field, "damping[2]"),
+        other => panic!("expected InvalidConfig, got {:?}", other.err()),
+    }
+    let config = RapierConfig::<7> {
+        substeps: 0,
+        ..RapierConfig::default()
+    };
+    assert!(matches!(
+        RapierPlant::new(&model, config, &q0, &q0),
+        Err(PlantError::InvalidConfig { .. })
+    ));
+    let mut q = V7::zeros();
+    q[1] = 2.5;
+    match RapierPlant::new(&model, RapierConfig::default(), &q, &V7::zeros()) {
+        Err(PlantError::InvalidInitialState { joint, field, .. }) => {
+            assert_eq!(joint, "lwr_a2");
+            assert_eq!(field, "q");
+        }
+        other => panic!("expected InvalidInitialState, got {:?}", other.err()),
+    }
+    let mut v = V7::zeros();
+    v[0] = f64::INFINITY;
+    assert!(matches!(
+        RapierPlant::new(&model, RapierConfig::default(), &V7::zeros(), &v),
+        Err(PlantError::InvalidInitialState { field: "v", .. })
+    ));
+}
