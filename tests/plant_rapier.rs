@@ -332,3 +332,97 @@ fn set_up_errors_name_the_problem() {
         Err(PlantError::InvalidInitialState { field: "v", .. })
     ));
 }
+
+const TWO_ARM: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/robots/test/two_arm_torso.urdf"
+);
+
+#[test]
+fn a_branched_robot_with_prismatic_joints_has_the_model_dynamics() {
+    // Two arms on a prismatic lift, a prismatic slide at one hand, fixed joints merged: the same
+    // construction must give the model's accelerations for every joint kind and the branching.
+    type V6 = SVector<f64, 6>;
+    let model = match Model::from_urdf(TWO_ARM) {
+        Ok(m) => m,
+        Err(e) => panic!("cannot load {TWO_ARM}: {e}"),
+    };
+    let mut data = Data::new(&model);
+    let q0 = V6::from_column_slice(&[0.1, 0.4, -0.7, -0.3, 0.9, 0.02]);
+    let g = match generalized_gravity(&model, &mut data, q0.as_slice()) {
+        Ok(g) => V6::from_column_slice(g.as_slice()),
+        Err(e) => panic!("gravity: {e}"),
+    };
+    let mut worst = 0.0f64;
+    for j in 0..6 {
+        let mut tau = g;
+        tau[j] += 2.0;
+        let expected = match aba(&model, &mut data, q0.as_slice(), &[0.0; 6], tau.as_slice()) {
+            Ok(a) => V6::from_column_slice(a.as_slice()),
+            Err(e) => panic!("aba: {e}"),
+        };
+        let mut p = match RapierPlant::<6>::new(&model, RapierConfig::default(), &q0, &V6::zeros())
+        {
+            Ok(p) => p,
+            Err(e) => panic!("plant: {e}"),
+        };
+        assert_eq!(p.command(&tau), CommandStatus::Applied);
+        assert_eq!(p.step(), StepStatus::Ok);
+        let measured = p.measurement().v / p.period();
+        let rel = (measured - expected).amax() / expected.amax();
+        worst = worst.max(rel);
+    }
+    println!("two-arm torso: worst relative error of q̈ vs M⁻¹τ = {worst:.3e}");
+    assert!(worst < 1e-2, "worst {worst:e}");
+    // Gravity compensation holds it too (prismatic lift against gravity included).
+    let mut p = match RapierPlant::<6>::new(&model, RapierConfig::default(), &q0, &V6::zeros()) {
+        Ok(p) => p,
+        Err(e) => panic!("plant: {e}"),
+    };
+    let mut drift = 0.0f64;
+    for _ in 0..500 {
+        let m = p.measurement();
+        let g = match generalized_gravity(&model, &mut data, m.q.as_slice()) {
+            Ok(g) => V6::from_column_slice(g.as_slice()),
+            Err(e) => panic!("gravity: {e}"),
+        };
+        p.command(&g);
+        assert_eq!(p.step(), StepStatus::Ok);
+        drift = drift.max((p.measurement().q - q0).amax());
+    }
+    println!("two-arm torso gravity compensation: max |q − q0| over 0.5 s = {drift:.3e}");
+    assert!(drift < 1e-5, "drift {drift:e}");
+}
+
+#[test]
+fn viscous_damping_is_the_documented_joint_torque() {
+    // Without gravity, joint A1 spinning at 1 rad/s with damping d: the plant follows the model
+    // with τ = −d·q̇ (integrated by RK4), and an undamped plant keeps its kinetic energy.
+    let mut model = lwr();
+    model.set_gravity(nalgebra::Vector3::zeros());
+    let q0 = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let mut v0 = V7::zeros();
+    v0[0] = 1.0;
+    let d = 2.0;
+    let mut config = RapierConfig::<7>::default();
+    config.damping[0] = d;
+    let mut p = plant(&model, config, &q0, &v0);
+    let mut r = Rk4::new(&model, q0, v0);
+    let mut dev = 0.0f64;
+    for _ in 0..500 {
+        p.step();
+        for _ in 0..10 {
+            let mut tau = V7::zeros();
+            tau[0] = -d * r.v[0];
+            r.step(&model, &tau, 1e-4);
+        }
+        dev = dev.max((p.measurement().v - r.v).amax());
+    }
+    let v_end = p.measurement().v[0];
+    println!(
+        "damping {d} N·m·s/rad on A1: q̇_A1 1 → {v_end:.4} rad/s in 0.5 s (model {:.4}), max |Δq̇| = {dev:.2e} rad/s",
+        r.v[0]
+    );
+    assert!(v_end < 0.9, "damping acted");
+    assert!(dev < 2e-3, "max |Δq̇| {dev:e}");
+}

@@ -491,6 +491,12 @@ impl<const N: usize> RapierPlant<N> {
             fault: false,
             scene: Scene::default(),
         };
+        // A zero-length step applies the set-up to rapier's derived state (mass properties from
+        // the additional mass, world centres of mass, broad phase) without moving anything, so the
+        // first real step starts from consistent data.
+        plant.params.dt = 0.0;
+        plant.physics_step();
+        plant.params.dt = plant.config.period;
         if let Some((q, v)) = plant.read_joints() {
             plant.last.q = q;
             plant.last.v = v;
@@ -547,6 +553,9 @@ impl<const N: usize> RapierPlant<N> {
             };
             let axis = child.rotation() * vec_to_glam(&s.axis);
             let w = axis * self.tau_command[j];
+            // A prismatic joint's reaction acts at the same point as its action (the child's
+            // centre of mass), so the pair has no moment about the ancestors' axes.
+            let at = child.center_of_mass();
             if let Some(rb) = self.bodies.get_mut(s.body) {
                 if s.prismatic {
                     rb.add_force(w, true);
@@ -558,7 +567,7 @@ impl<const N: usize> RapierPlant<N> {
                 && let Some(rb) = self.bodies.get_mut(s.parent)
             {
                 if s.prismatic {
-                    rb.add_force(-w, true);
+                    rb.add_force_at_point(-w, at, true);
                 } else {
                     rb.add_torque(-w, true);
                 }
