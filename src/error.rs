@@ -20,4 +20,7 @@ pub enum Error {
     /// A vision-stage error (calibration files, colour models, images).
     #[error("vision: {0}")]
     Vision(#[from] crate::vision::VisionError),
+    /// The plant could not be built (model unsupported, bad configuration or initial state).
+    #[error("plant: {0}")]
+    Plant(#[from] crate::plant::PlantError),
 }
