@@ -1,1 +1,3 @@
 //! Workspace and collision geometry on parry shapes (support module).
+
+pub mod collision;
