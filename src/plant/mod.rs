@@ -158,3 +158,7 @@ pub(crate) fn clamp_command<const N: usize>(
         CommandStatus::Saturated { joints: mask }
     }
 }
+
+mod exact;
+
+pub use exact::ExactPlant;
