@@ -1,5 +1,76 @@
 //! On-line trajectory generation (stage: target → **otg** → osc).
+//!
+//! Every control cycle, [`Otg::update`] computes from the arbitrary current state `(p, v, a)`
+//! of every DOF a time-optimal, time-synchronized, jerk-limited trajectory to a target
+//! `(p, v, a)` under per-DOF limits (`v`, `a`, `j`; optional asymmetric `v_min`, `a_min`) and
+//! outputs the state one cycle ahead (eqn (4) of the paper holds whatever the targets do).
+//!
+//! ```
+//! use otg_servo::otg::{Otg, OtgInput, OtgOutput, OtgStatus};
+//! let mut otg = Otg::<1>::new(0.001);
+//! let mut input = OtgInput::<1>::default(); // limits 1, 1, 1
+//! input.target_position = [1.0];
+//! let mut output = OtgOutput::default();
+//! let mut status = otg.update(&input, &mut output);
+//! assert!((output.duration() - 3.174_802_103_9).abs() < 1e-9);
+//! while status == OtgStatus::Working {
+//!     output.pass_to_input(&mut input);
+//!     status = otg.update(&input, &mut output);
+//! }
+//! assert_eq!(status, OtgStatus::Finished);
+//! assert!((output.new_position[0] - 1.0).abs() < 1e-8);
+//! ```
+//!
+//! ## Algorithm (files named by what they solve)
+//! - [`input`](OtgInput): plain data with safe defaults; `validate` rejects NaN/inf, limits that
+//!   are not > 0 (max) / < 0 (min), target velocity / acceleration outside the limits, and
+//!   target accelerations that cannot be reached within the velocity limits.
+//! - `brake`: a pre-trajectory (≤ 3 constant-jerk segments) for states outside the limits.
+//! - `transition`: time-optimal velocity transitions (the halves of every profile).
+//! - `step1`: per-DOF time-optimal profile = half 1 to a peak velocity, cruise, half 2; the
+//!   candidates are the roots of the displacement in the peak velocity, plus cruises at the
+//!   limits; the other candidates give the blocked duration intervals.
+//! - `step2`: a profile of a prescribed duration (cruise at a free velocity).
+//! - `velocity`: the velocity interface (steps 1 and 2).
+//! - `roots`: bounded Brent: every iteration count is fixed, so a worst-case time exists.
+//! - `calculator`: synchronization (time, phase, time-if-necessary, none, minimum duration),
+//!   checks and the fallback ([`FallbackKind`]).
+//! - [`Trajectory`]: per-DOF profiles, sampling, extrema, switching times.
+//!
+//! ## Fallback
+//! If step 2 finds no profile of the synchronized duration for a DOF, that DOF follows its own
+//! time-optimal profile ([`FallbackKind::Unsynchronized`]). If step 1 finds no valid profile,
+//! that DOF brakes to rest ([`FallbackKind::Brake`]). Either way the output is continuous and
+//! within the limits this cycle, and the trajectory is recomputed next cycle.
+//!
+//! ## Disabled DOFs
+//! A DOF with `enabled[i] == false` continues from its current state with zero jerk.
+//!
+//! ## Known limits of the profile family
+//! Profiles whose acceleration turns without passing through zero between the two halves
+//! (Ruckig's UDUD profiles with a non-zero turning acceleration, possible only with a non-zero
+//! start or target acceleration) are not part of the family; such inputs may get a slightly
+//! longer duration than the peer's.
 
+mod brake;
+mod calculator;
+mod input;
+#[allow(clippy::module_inception)]
+mod otg;
+mod profile;
 mod reference;
+mod roots;
+mod step1;
+mod step2;
+mod trajectory;
+mod transition;
+mod velocity;
 
+pub use calculator::FallbackKind;
+pub use input::{
+    ControlInterface, InputError, InputErrorReason, InputField, OtgInput, Synchronization,
+};
+pub use otg::{Otg, OtgOutput, OtgStatus};
+pub use profile::PositionExtrema;
 pub use reference::CartesianReference;
+pub use trajectory::Trajectory;

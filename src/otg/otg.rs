@@ -1,0 +1,152 @@
+//! The cycle interface: [`Otg::update`] once per control cycle, Ruckig-like.
+
+use std::time::Instant;
+
+use super::calculator::{FallbackKind, calculate};
+use super::input::{InputError, OtgInput};
+use super::trajectory::Trajectory;
+use crate::Real;
+
+/// The outcome of one cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OtgStatus {
+    /// On the trajectory, not yet at its end.
+    Working,
+    /// This cycle's output is the target state (the time reached the duration).
+    Finished,
+    /// A numerical step failed; the documented fallback produced this output (continuous,
+    /// within the limits); the trajectory is recomputed in the next cycle.
+    Fallback(FallbackKind),
+    /// The input was rejected before any computation; the output is untouched.
+    InvalidInput(InputError),
+}
+
+/// The output of one cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OtgOutput<const N: usize> {
+    /// Position for the next cycle [unit].
+    pub new_position: [Real; N],
+    /// Velocity for the next cycle [unit/s].
+    pub new_velocity: [Real; N],
+    /// Acceleration for the next cycle [unit/s²].
+    pub new_acceleration: [Real; N],
+    /// The trajectory being followed.
+    pub trajectory: Trajectory<N>,
+    /// Time on the current trajectory [s].
+    pub time: Real,
+    /// Whether this cycle computed a new trajectory.
+    pub new_calculation: bool,
+    /// Duration of this cycle's computation [µs] (0 without a new calculation).
+    pub calculation_duration_us: Real,
+}
+
+impl<const N: usize> Default for OtgOutput<N> {
+    fn default() -> Self {
+        Self {
+            new_position: [0.0; N],
+            new_velocity: [0.0; N],
+            new_acceleration: [0.0; N],
+            trajectory: Trajectory::default(),
+            time: 0.0,
+            new_calculation: false,
+            calculation_duration_us: 0.0,
+        }
+    }
+}
+
+impl<const N: usize> OtgOutput<N> {
+    /// Copies the new state into the current state of `input` (the OTG's state feedback).
+    pub fn pass_to_input(&self, input: &mut OtgInput<N>) {
+        input.current_position = self.new_position;
+        input.current_velocity = self.new_velocity;
+        input.current_acceleration = self.new_acceleration;
+    }
+
+    /// Duration of the trajectory [s].
+    pub fn duration(&self) -> Real {
+        self.trajectory.duration()
+    }
+
+    /// Time-optimal duration of each DOF on its own [s].
+    pub fn independent_min_durations(&self) -> [Real; N] {
+        self.trajectory.independent_min_durations()
+    }
+}
+
+/// The on-line trajectory generator for `N` DOFs.
+#[derive(Clone, Debug)]
+pub struct Otg<const N: usize> {
+    cycle_time: Real,
+    /// The last input, with its current state replaced by the last output.
+    last: Option<OtgInput<N>>,
+    /// The last calculation used a fallback: recompute in the next cycle.
+    retry: bool,
+    time: Real,
+    trajectory: Trajectory<N>,
+}
+
+impl<const N: usize> Otg<N> {
+    /// An OTG with control cycle `cycle_time` [s] (e.g. 0.001).
+    pub fn new(cycle_time: Real) -> Self {
+        Self {
+            cycle_time,
+            last: None,
+            retry: false,
+            time: 0.0,
+            trajectory: Trajectory::default(),
+        }
+    }
+
+    /// The control cycle [s].
+    pub fn cycle_time(&self) -> Real {
+        self.cycle_time
+    }
+
+    /// One cycle: recompute the trajectory if `input` changed (other than by being the last
+    /// output passed back), advance the time by one cycle and write the state there.
+    ///
+    /// Hot: no allocation, locking, logging or formatting.
+    pub fn update(&mut self, input: &OtgInput<N>, output: &mut OtgOutput<N>) -> OtgStatus {
+        if let Err(e) = input.validate() {
+            return OtgStatus::InvalidInput(e);
+        }
+        let mut fallback = None;
+        output.new_calculation = false;
+        output.calculation_duration_us = 0.0;
+        if self.retry || self.last.as_ref() != Some(input) {
+            let t0 = Instant::now();
+            fallback = calculate(input, &mut self.trajectory);
+            self.retry = fallback.is_some();
+            self.time = 0.0;
+            output.new_calculation = true;
+            output.calculation_duration_us = t0.elapsed().as_secs_f64() * 1e6;
+        }
+        self.time += self.cycle_time;
+        let (p, v, a) = self.trajectory.at_time(self.time);
+        output.new_position = p;
+        output.new_velocity = v;
+        output.new_acceleration = a;
+        output.trajectory = self.trajectory;
+        output.time = self.time;
+        let mut last = *input;
+        output.pass_to_input(&mut last);
+        self.last = Some(last);
+        match fallback {
+            Some(k) => OtgStatus::Fallback(k),
+            None if self.time >= self.trajectory.duration() => OtgStatus::Finished,
+            None => OtgStatus::Working,
+        }
+    }
+
+    /// Offline: validate `input` and compute its trajectory into `trajectory` (no cycle
+    /// advance). Returns [`OtgStatus::Working`] on success.
+    pub fn calculate(&mut self, input: &OtgInput<N>, trajectory: &mut Trajectory<N>) -> OtgStatus {
+        if let Err(e) = input.validate() {
+            return OtgStatus::InvalidInput(e);
+        }
+        match calculate(input, trajectory) {
+            Some(k) => OtgStatus::Fallback(k),
+            None => OtgStatus::Working,
+        }
+    }
+}

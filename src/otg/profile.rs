@@ -1,0 +1,233 @@
+//! One DOF's trajectory: a chain of constant-jerk segments (brake part, then main part).
+
+use crate::Real;
+
+/// The largest number of constant-jerk segments one DOF can have
+/// (3 brake + 3 + cruise + 3, with room to spare).
+pub(crate) const MAX_SEGMENTS: usize = 12;
+
+/// Minimum and maximum position of one DOF along the trajectory.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PositionExtrema {
+    /// Smallest position [unit].
+    pub min: Real,
+    /// Largest position [unit].
+    pub max: Real,
+    /// Time of the smallest position [s].
+    pub t_min: Real,
+    /// Time of the largest position [s].
+    pub t_max: Real,
+}
+
+/// Exact state after a constant-jerk segment.
+#[inline]
+pub(crate) fn integrate(p: Real, v: Real, a: Real, j: Real, t: Real) -> (Real, Real, Real) {
+    (
+        p + t * (v + t * (a / 2.0 + t * j / 6.0)),
+        v + t * (a + t * j / 2.0),
+        a + t * j,
+    )
+}
+
+/// A DOF's profile: segment `k` starts at time `t[k]` in state `(p[k], v[k], a[k])` and has
+/// jerk `j[k]`; after the last segment the state continues with zero jerk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Profile {
+    pub count: usize,
+    pub brake_count: usize,
+    pub t: [Real; MAX_SEGMENTS + 1],
+    pub j: [Real; MAX_SEGMENTS],
+    pub p: [Real; MAX_SEGMENTS + 1],
+    pub v: [Real; MAX_SEGMENTS + 1],
+    pub a: [Real; MAX_SEGMENTS + 1],
+}
+
+impl Default for Profile {
+    fn default() -> Self {
+        Self::start(0.0, 0.0, 0.0)
+    }
+}
+
+impl Profile {
+    /// An empty profile resting in `(p, v, a)` (continuing with zero jerk).
+    pub fn start(p: Real, v: Real, a: Real) -> Self {
+        let mut s = Self {
+            count: 0,
+            brake_count: 0,
+            t: [0.0; MAX_SEGMENTS + 1],
+            j: [0.0; MAX_SEGMENTS],
+            p: [0.0; MAX_SEGMENTS + 1],
+            v: [0.0; MAX_SEGMENTS + 1],
+            a: [0.0; MAX_SEGMENTS + 1],
+        };
+        s.p[0] = p;
+        s.v[0] = v;
+        s.a[0] = a;
+        s
+    }
+
+    /// Appends a segment of jerk `j` and duration `dur` (skipped when `dur <= 0`).
+    pub fn push(&mut self, j: Real, dur: Real) {
+        if dur <= 0.0 || self.count >= MAX_SEGMENTS {
+            return;
+        }
+        let k = self.count;
+        let (p, v, a) = integrate(self.p[k], self.v[k], self.a[k], j, dur);
+        self.j[k] = j;
+        self.t[k + 1] = self.t[k] + dur;
+        self.p[k + 1] = p;
+        self.v[k + 1] = v;
+        self.a[k + 1] = a;
+        self.count += 1;
+    }
+
+    /// Total duration [s].
+    #[inline]
+    pub fn duration(&self) -> Real {
+        self.t[self.count]
+    }
+
+    /// Duration of the brake pre-trajectory [s].
+    #[inline]
+    pub fn brake_duration(&self) -> Real {
+        self.t[self.brake_count]
+    }
+
+    /// Final state.
+    #[inline]
+    pub fn end(&self) -> (Real, Real, Real) {
+        let k = self.count;
+        (self.p[k], self.v[k], self.a[k])
+    }
+
+    /// State at time `t` (before 0: the start state; after the end: zero jerk).
+    pub fn at(&self, t: Real) -> (Real, Real, Real) {
+        if t <= 0.0 {
+            return (self.p[0], self.v[0], self.a[0]);
+        }
+        let mut k = 0;
+        while k < self.count && t >= self.t[k + 1] {
+            k += 1;
+        }
+        let j = if k < self.count { self.j[k] } else { 0.0 };
+        integrate(self.p[k], self.v[k], self.a[k], j, t - self.t[k])
+    }
+
+    /// Position extrema over `[0, horizon]` (`horizon` ≥ the profile's duration; beyond it the
+    /// state continues with zero jerk).
+    pub fn extrema(&self, horizon: Real) -> PositionExtrema {
+        let mut e = PositionExtrema {
+            min: self.p[0],
+            max: self.p[0],
+            t_min: 0.0,
+            t_max: 0.0,
+        };
+        let mut consider = |p: Real, t: Real| {
+            if p < e.min {
+                e.min = p;
+                e.t_min = t;
+            }
+            if p > e.max {
+                e.max = p;
+                e.t_max = t;
+            }
+        };
+        for k in 0..=self.count {
+            let (t0, dur, j) = if k < self.count {
+                (self.t[k], self.t[k + 1] - self.t[k], self.j[k])
+            } else {
+                (self.t[k], horizon - self.t[k], 0.0)
+            };
+            if dur <= 0.0 {
+                continue;
+            }
+            let (v, a) = (self.v[k], self.a[k]);
+            // Roots of v + a τ + j τ²/2 in (0, dur).
+            let mut roots = [Real::NAN; 2];
+            if j.abs() > 0.0 {
+                let disc = a * a - 2.0 * j * v;
+                if disc >= 0.0 {
+                    let s = disc.sqrt();
+                    let q = -0.5 * (a + a.signum() * s);
+                    if q != 0.0 {
+                        roots[0] = q / (0.5 * j);
+                        roots[1] = v / q;
+                    } else {
+                        roots[0] = 0.0;
+                    }
+                }
+            } else if a != 0.0 {
+                roots[0] = -v / a;
+            }
+            for r in roots {
+                if r > 0.0 && r < dur {
+                    let (p, _, _) = integrate(self.p[k], v, a, j, r);
+                    consider(p, t0 + r);
+                }
+            }
+            let (p, _, _) = integrate(self.p[k], v, a, j, dur);
+            consider(p, t0 + dur);
+        }
+        e
+    }
+
+    /// Whether velocity and acceleration stay within the limits (plus `tol`) after the brake
+    /// part, checked at segment boundaries and at interior velocity extrema.
+    pub fn within_limits(&self, v_min: Real, v_max: Real, a_min: Real, a_max: Real) -> bool {
+        let tol_v = 1e-12 * (1.0 + v_max.abs().max(v_min.abs()));
+        let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
+        for k in self.brake_count..=self.count {
+            let (v, a) = (self.v[k], self.a[k]);
+            if !(v <= v_max + tol_v
+                && v >= v_min - tol_v
+                && a <= a_max + tol_a
+                && a >= a_min - tol_a)
+            {
+                return false;
+            }
+            if k < self.count {
+                let j = self.j[k];
+                let dur = self.t[k + 1] - self.t[k];
+                if j != 0.0 {
+                    let r = -a / j;
+                    if r > 0.0 && r < dur {
+                        let vx = v + a * r / 2.0;
+                        if vx > v_max + tol_v || vx < v_min - tol_v {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn push_and_sample_agree() {
+        let mut p = Profile::start(1.0, 0.5, -0.2);
+        p.push(2.0, 0.3);
+        p.push(0.0, 0.1);
+        p.push(-1.0, 0.7);
+        let (pe, ve, ae) = p.end();
+        let (ps, vs, as_) = p.at(p.duration());
+        assert!((pe - ps).abs() < 1e-14 && (ve - vs).abs() < 1e-14 && (ae - as_).abs() < 1e-14);
+        let (pm, _, _) = p.at(0.35);
+        let (q, _, _) = integrate(p.p[1], p.v[1], p.a[1], 0.0, 0.05);
+        assert!((pm - q).abs() < 1e-14);
+    }
+
+    #[test]
+    fn extrema_of_a_turn() {
+        // v = 1 - t with a = -1: maximum at t = 1, p = 0.5.
+        let mut p = Profile::start(0.0, 1.0, -1.0);
+        p.push(0.0, 3.0);
+        let e = p.extrema(3.0);
+        assert!((e.max - 0.5).abs() < 1e-14 && (e.t_max - 1.0).abs() < 1e-14);
+        assert!((e.min - (3.0 - 4.5)).abs() < 1e-14 && (e.t_min - 3.0).abs() < 1e-14);
+    }
+}

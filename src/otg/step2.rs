@@ -1,0 +1,153 @@
+//! Step 2 (position interface): a profile of one DOF with a prescribed duration `T ≥ t_min`.
+//!
+//! Same family as step 1 with a cruise at any velocity `vc ∈ [v_min, v_max]`: the halves take
+//! `T(vc)`, the cruise `T − T(vc) ≥ 0`, and the displacement
+//! `f(vc) = D(vc) + vc (T − T(vc))` must equal `Δp`. The set where `T(vc) ≤ T` is seeded with
+//! the step-1 candidates not longer than `T`; its boundaries are found by bounded Brent on
+//! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
+//! Among the roots, the one nearest to the time-optimal peak velocity is taken.
+
+use super::roots::brent;
+use super::step1::{Candidate, PositionProblem, Step1};
+use crate::Real;
+
+/// Interior samples of every piece between breakpoints.
+const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
+
+/// Largest number of grid points.
+const MAX_POINTS: usize = 8 + 7 * 3 + super::step1::MAX_CANDIDATES;
+
+/// A profile of duration `t` (without brake) for one DOF; `None` when none was found.
+pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candidate> {
+    // A step-1 candidate of exactly this duration (the time-optimal one, or the right end of a
+    // blocked interval).
+    for k in 0..s1.count {
+        let c = s1.candidates[k];
+        if (c.duration - t).abs() <= 1e-12 * (1.0 + t) {
+            return Some(c);
+        }
+    }
+    let dp = pb.dp;
+    let f = |x: Real| {
+        let (d, tt) = pb.eval(x);
+        (d + x * (t - tt) - dp, tt - t)
+    };
+
+    let mut bps = [0.0; 8];
+    let nb = pb.breakpoints(&mut bps);
+    let mut xs = [0.0; MAX_POINTS];
+    let mut n = 0;
+    for k in 0..nb {
+        xs[n] = bps[k];
+        n += 1;
+        if k + 1 < nb {
+            let w = bps[k + 1] - bps[k];
+            for fr in PIECE_SAMPLES {
+                xs[n] = bps[k] + fr * w;
+                n += 1;
+            }
+        }
+    }
+    for k in 0..s1.count {
+        let c = s1.candidates[k];
+        if c.duration <= t {
+            xs[n] = c.vp;
+            n += 1;
+        }
+    }
+    let xs = &mut xs[..n];
+    xs.sort_unstable_by(|a, b| a.total_cmp(b));
+
+    let target = s1.candidates[s1.best].vp;
+    let mut best: Option<Candidate> = None;
+    let consider = |best: &mut Option<Candidate>, x: Real| {
+        let (_, tt) = pb.eval(x);
+        let tc = (t - tt).max(0.0);
+        let c = Candidate {
+            vp: x,
+            tc,
+            duration: tt + tc,
+        };
+        match best {
+            Some(b) if (b.vp - target).abs() <= (x - target).abs() => {}
+            _ => *best = Some(c),
+        }
+    };
+
+    let (mut xa, (mut fa, mut ha)) = (xs[0], f(xs[0]));
+    if ha <= 0.0 && fa == 0.0 {
+        consider(&mut best, xa);
+    }
+    for i in 1..n {
+        let xb = xs[i];
+        if xb == xa {
+            continue;
+        }
+        let (fb, hb) = f(xb);
+        let va = ha <= 0.0;
+        let vb = hb <= 0.0;
+        if vb && fb == 0.0 {
+            consider(&mut best, xb);
+        }
+        if va && vb {
+            if (fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0 {
+                let x = brent(|x| f(x).0, xa, xb, fa, fb);
+                consider(&mut best, x);
+            }
+        } else if va != vb {
+            // Boundary of the feasible set, where the cruise time is zero.
+            let xbnd = brent(|x| f(x).1, xa, xb, ha, hb);
+            let (x_in, f_in) = if va { (xa, fa) } else { (xb, fb) };
+            let (fbnd, hbnd) = f(xbnd);
+            if hbnd <= 1e-12 * (1.0 + t) {
+                if fbnd == 0.0 {
+                    consider(&mut best, xbnd);
+                } else if (f_in < 0.0) != (fbnd < 0.0) && f_in != 0.0 {
+                    let (lo, hi, flo, fhi) = if x_in < xbnd {
+                        (x_in, xbnd, f_in, fbnd)
+                    } else {
+                        (xbnd, x_in, fbnd, f_in)
+                    };
+                    let x = brent(|x| f(x).0, lo, hi, flo, fhi);
+                    consider(&mut best, x);
+                }
+            }
+        }
+        xa = xb;
+        fa = fb;
+        ha = hb;
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::input::Limits;
+    use super::super::step1::step1;
+    use super::*;
+
+    #[test]
+    fn stretches_rest_to_rest() {
+        let pb = PositionProblem {
+            v0: 0.0,
+            a0: 0.0,
+            vf: 0.0,
+            af: 0.0,
+            dp: 1.0,
+            lim: Limits {
+                v_max: 1.0,
+                v_min: -1.0,
+                a_max: 1.0,
+                a_min: -1.0,
+                j_max: 1.0,
+            },
+        };
+        let s1 = step1(&pb).unwrap();
+        for t in [3.2, 4.0, 10.0, 100.0] {
+            let c = step2(&pb, &s1, t).unwrap();
+            assert!((c.duration - t).abs() < 1e-12);
+            let (d, tt) = pb.eval(c.vp);
+            assert!((d + c.vp * (t - tt) - 1.0).abs() < 1e-12);
+        }
+    }
+}
