@@ -42,13 +42,9 @@ struct DofPlan {
 
 /// Appends half 1, the cruise and half 2 (reversed) of a family candidate.
 fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate) {
-    let (h1, h2) = pb.halves(c.vp);
-    for k in 0..3 {
-        p.push(h1.j[k], h1.t[k]);
-    }
-    p.push(0.0, c.tc);
-    for k in (0..3).rev() {
-        p.push(h2.j[k], h2.t[k]);
+    let (seg, n) = pb.segments(c);
+    for &(j, t) in &seg[..n] {
+        p.push(j, t);
     }
 }
 

@@ -74,3 +74,6 @@ pub use otg::{Otg, OtgOutput, OtgStatus};
 pub use profile::PositionExtrema;
 pub use reference::CartesianReference;
 pub use trajectory::Trajectory;
+
+#[cfg(test)]
+mod oracle_tests;

@@ -12,6 +12,7 @@
 //! time-optimal; the others give the blocked intervals (durations for which no profile exists).
 
 use super::input::Limits;
+use super::profile::{Profile, integrate};
 use super::roots::brent;
 use super::transition::{Transition, transition};
 use crate::Real;
@@ -34,16 +35,35 @@ pub(crate) struct PositionProblem {
     pub lim: Limits,
 }
 
-/// A profile of the family: peak velocity and cruise time.
+/// Which family a candidate belongs to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) enum Family {
+    /// Half 1 to a peak velocity `vp` (zero acceleration), cruise `tc`, half 2.
+    #[default]
+    Peak,
+    /// A first jerk segment of sign `s` from `a0` to `a1 = vp`, a plateau `tc` at `a1` (only at
+    /// the acceleration limit), then the time-optimal transition to `(vf, af)`.
+    Head(i8),
+    /// The time reverse of [`Family::Head`]: the time-optimal transition to `(v2, a2 = vp)`,
+    /// a plateau `tc`, and a last jerk segment (sign `s` in reversed time) to `af`.
+    Tail(i8),
+}
+
+/// A profile of the families: parameter `vp` and plateau / cruise time `tc`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Candidate {
-    /// Peak velocity [unit/s].
+    /// The family.
+    pub family: Family,
+    /// Peak velocity [unit/s] ([`Family::Peak`]) or turning acceleration [unit/s²].
     pub vp: Real,
-    /// Cruise time at `vp` [s].
+    /// Cruise time at `vp` or plateau time [s].
     pub tc: Real,
     /// Total duration (without brake) [s].
     pub duration: Real,
 }
+
+/// Up to 8 `(jerk, duration)` segments.
+pub(crate) type Segments = ([(Real, Real); 8], usize);
 
 impl PositionProblem {
     /// The two halves for peak velocity `vp`.
@@ -60,6 +80,77 @@ impl PositionProblem {
     pub fn eval(&self, vp: Real) -> (Real, Real) {
         let (h1, h2) = self.halves(vp);
         (h1.displacement + h2.displacement, h1.duration + h2.duration)
+    }
+
+    /// The time reverse of this problem (same displacement and durations).
+    pub fn reversed(&self) -> Self {
+        let l = &self.lim;
+        Self {
+            v0: self.vf,
+            a0: -self.af,
+            vf: self.v0,
+            af: -self.a0,
+            dp: self.dp,
+            lim: Limits {
+                a_max: -l.a_min,
+                a_min: -l.a_max,
+                ..*l
+            },
+        }
+    }
+
+    /// Head family: `(D, T, transition)` for sign `s`, turning acceleration `a1`, plateau `tp`.
+    #[inline]
+    pub fn head(&self, s: Real, a1: Real, tp: Real) -> (Real, Real, Real, Transition) {
+        let l = &self.lim;
+        let tau = (s * (a1 - self.a0) / l.j_max).max(0.0);
+        let (p1, v1, _) = integrate(0.0, self.v0, self.a0, s * l.j_max, tau);
+        let (p1, v1, _) = integrate(p1, v1, a1, 0.0, tp);
+        let tr = transition(v1, a1, self.vf, self.af, l.a_max, l.a_min, l.j_max);
+        (p1 + tr.displacement, tau + tp + tr.duration, tau, tr)
+    }
+
+    /// The segments of a candidate, in time order.
+    pub fn segments(&self, c: &Candidate) -> Segments {
+        let mut out = ([(0.0, 0.0); 8], 0);
+        let mut push = |j: Real, t: Real| {
+            if t > 0.0 {
+                out.0[out.1] = (j, t);
+                out.1 += 1;
+            }
+        };
+        match c.family {
+            Family::Peak => {
+                let (h1, h2) = self.halves(c.vp);
+                for k in 0..3 {
+                    push(h1.j[k], h1.t[k]);
+                }
+                push(0.0, c.tc);
+                for k in (0..3).rev() {
+                    push(h2.j[k], h2.t[k]);
+                }
+            }
+            Family::Head(s) => {
+                let s = Real::from(s);
+                let (_, _, tau, tr) = self.head(s, c.vp, c.tc);
+                push(s * self.lim.j_max, tau);
+                push(0.0, c.tc);
+                for k in 0..3 {
+                    push(tr.j[k], tr.t[k]);
+                }
+            }
+            Family::Tail(s) => {
+                let r = self.reversed();
+                let s = Real::from(s);
+                let (_, _, tau, tr) = r.head(s, c.vp, c.tc);
+                for k in (0..3).rev() {
+                    push(tr.j[k], tr.t[k]);
+                }
+                push(0.0, c.tc);
+                push(s * self.lim.j_max, tau);
+            }
+        }
+        out
     }
 
     /// The sorted breakpoints of `D` inside `(v_min, v_max)`, with both ends; returns the count.
@@ -148,6 +239,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     if d_hi < dp {
         let tc = (dp - d_hi) / l.v_max;
         s.add(Candidate {
+            family: Family::Peak,
             vp: l.v_max,
             tc,
             duration: t_hi + tc,
@@ -157,6 +249,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     if d_lo > dp {
         let tc = (dp - d_lo) / l.v_min;
         s.add(Candidate {
+            family: Family::Peak,
             vp: l.v_min,
             tc,
             duration: t_lo + tc,
@@ -169,6 +262,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     let root = |s: &mut Step1, x: Real| {
         let (_, t) = pb.eval(x);
         s.add(Candidate {
+            family: Family::Peak,
             vp: x,
             tc: 0.0,
             duration: t,
@@ -196,6 +290,12 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             xa = xb;
             ga = gb;
         }
+    }
+
+    // Profiles whose acceleration turns without passing through zero.
+    if pb.a0 != 0.0 || pb.af != 0.0 {
+        turn_candidates(pb, false, &mut s);
+        turn_candidates(&pb.reversed(), true, &mut s);
     }
 
     if s.count == 0 {
@@ -237,6 +337,98 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         }
     }
     Some(s)
+}
+
+/// Grid points per parameter range of the head / tail families.
+const TURN_SAMPLES: usize = 8;
+
+/// Whether the candidate, built from rest at 0, ends at the target within the limits.
+pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
+    let (seg, n) = pb.segments(c);
+    let mut p = Profile::start(0.0, pb.v0, pb.a0);
+    for &(j, t) in &seg[..n] {
+        p.push(j, t);
+    }
+    let (pe, ve, ae) = p.end();
+    let l = &pb.lim;
+    (pe - pb.dp).abs() <= 1e-9
+        && (ve - pb.vf).abs() <= 1e-9
+        && (ae - pb.af).abs() <= 1e-10
+        && p.within_limits(l.v_min, l.v_max, l.a_min, l.a_max)
+}
+
+/// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
+/// candidates of the original).
+fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
+    let l = pb.lim;
+    for s in [1i8, -1] {
+        let sf = Real::from(s);
+        let lim_a = if s > 0 { l.a_max } else { l.a_min };
+        let fam = if tail {
+            Family::Tail(s)
+        } else {
+            Family::Head(s)
+        };
+        let add = |out: &mut Step1, a1: Real, tp: Real, orig: &PositionProblem| {
+            let (_, t, _, _) = pb.head(sf, a1, tp);
+            let c = Candidate {
+                family: fam,
+                vp: a1,
+                tc: tp,
+                duration: t,
+            };
+            if check(orig, &c) {
+                out.add(c);
+            }
+        };
+        let orig = if tail { pb.reversed() } else { *pb };
+        // Turning acceleration between a0 and the limit.
+        let (lo, hi) = (pb.a0, lim_a);
+        if (hi - lo) * sf > 0.0 {
+            let g = |a1: Real| pb.head(sf, a1, 0.0).0 - pb.dp;
+            let mut xa = lo;
+            let mut ga = g(xa);
+            for k in 1..=TURN_SAMPLES {
+                let xb = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                let gb = g(xb);
+                if gb == 0.0 {
+                    add(out, xb, 0.0, &orig);
+                } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                    let x = brent(g, xa, xb, ga, gb);
+                    add(out, x, 0.0, &orig);
+                }
+                xa = xb;
+                ga = gb;
+            }
+        }
+        // Plateau at the limit, up to where the velocity would leave its limit.
+        let (_, v1, _) = integrate(
+            0.0,
+            pb.v0,
+            pb.a0,
+            sf * l.j_max,
+            (sf * (lim_a - pb.a0) / l.j_max).max(0.0),
+        );
+        let v_lim = if s > 0 { l.v_max } else { l.v_min };
+        let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
+        if tp_end > 0.0 {
+            let g = |tp: Real| pb.head(sf, lim_a, tp).0 - pb.dp;
+            let mut xa = 0.0;
+            let mut ga = g(xa);
+            for k in 1..=TURN_SAMPLES {
+                let xb = tp_end * (k as Real) / (TURN_SAMPLES as Real);
+                let gb = g(xb);
+                if gb == 0.0 {
+                    add(out, lim_a, xb, &orig);
+                } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                    let x = brent(g, xa, xb, ga, gb);
+                    add(out, lim_a, x, &orig);
+                }
+                xa = xb;
+                ga = gb;
+            }
+        }
+    }
 }
 
 #[cfg(test)]

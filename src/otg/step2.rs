@@ -8,7 +8,7 @@
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
 use super::roots::brent;
-use super::step1::{Candidate, PositionProblem, Step1};
+use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -50,7 +50,7 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     }
     for k in 0..s1.count {
         let c = s1.candidates[k];
-        if c.duration <= t {
+        if c.family == Family::Peak && c.duration <= t {
             xs[n] = c.vp;
             n += 1;
         }
@@ -58,12 +58,18 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     let xs = &mut xs[..n];
     xs.sort_unstable_by(|a, b| a.total_cmp(b));
 
-    let target = s1.candidates[s1.best].vp;
+    let best_c = s1.candidates[s1.best];
+    let target = if best_c.family == Family::Peak {
+        best_c.vp
+    } else {
+        0.5 * (pb.v0 + pb.vf)
+    };
     let mut best: Option<Candidate> = None;
     let consider = |best: &mut Option<Candidate>, x: Real| {
         let (_, tt) = pb.eval(x);
         let tc = (t - tt).max(0.0);
         let c = Candidate {
+            family: Family::Peak,
             vp: x,
             tc,
             duration: tt + tc,
@@ -117,7 +123,85 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
         fa = fb;
         ha = hb;
     }
-    best
+    if best.is_some() {
+        return best;
+    }
+    turn_step2(pb, t)
+}
+
+/// Grid points of the turning acceleration in [`turn_step2`].
+const TURN_SAMPLES: usize = 8;
+
+/// Step 2 in the head / tail families (for DOFs whose profiles turn their acceleration
+/// without passing through zero): for every turning acceleration `a1` the plateau time at
+/// `a1` is solved from the duration, and `a1` from the displacement (nested bounded Brent).
+fn turn_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
+    for tail in [false, true] {
+        let q = if tail { pb.reversed() } else { *pb };
+        let l = q.lim;
+        for s in [1i8, -1] {
+            let sf = Real::from(s);
+            let lim_a = if s > 0 { l.a_max } else { l.a_min };
+            let (lo, hi) = (q.a0, lim_a);
+            if (hi - lo) * sf <= 0.0 {
+                continue;
+            }
+            // Plateau time giving duration t at turning acceleration a1 (None if infeasible).
+            let plateau = |a1: Real| -> Option<Real> {
+                let h = |tp: Real| q.head(sf, a1, tp).1 - t;
+                let h0 = h(0.0);
+                if h0 > 0.0 {
+                    return None;
+                }
+                let tau = (sf * (a1 - q.a0) / l.j_max).max(0.0);
+                let top = (t - tau).max(0.0);
+                let ht = h(top);
+                if ht < 0.0 {
+                    return None;
+                }
+                Some(brent(h, 0.0, top, h0, ht))
+            };
+            let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
+            let mut prev: Option<(Real, Real)> = None;
+            for k in 0..=TURN_SAMPLES {
+                let xb = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                let gb = g(xb);
+                let mut found = None;
+                if let Some((gv, tp)) = gb {
+                    if gv == 0.0 {
+                        found = Some((xb, tp));
+                    } else if let Some((xa, ga)) = prev
+                        && ga != 0.0
+                        && (ga < 0.0) != (gv < 0.0)
+                    {
+                        let x = brent(|x| g(x).map_or(Real::NAN, |r| r.0), xa, xb, ga, gv);
+                        if let Some((_, tp)) = g(x) {
+                            found = Some((x, tp));
+                        }
+                    }
+                    prev = Some((xb, gv));
+                } else {
+                    prev = None;
+                }
+                if let Some((a1, tp)) = found {
+                    let c = Candidate {
+                        family: if tail {
+                            Family::Tail(s)
+                        } else {
+                            Family::Head(s)
+                        },
+                        vp: a1,
+                        tc: tp,
+                        duration: t,
+                    };
+                    if check(pb, &c) {
+                        return Some(c);
+                    }
+                }
+            }
+        }
+    }
+    None
 }
 
 #[cfg(test)]

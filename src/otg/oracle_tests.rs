@@ -1,0 +1,120 @@
+//! Quick differential checks against rsruckig (the dev-dependency oracle) while iterating; the
+//! big suites live in `tests/otg_*.rs`. Case count: `OTG_SERVO_CORE_CASES` (default 2000).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rsruckig::prelude as rk;
+
+use super::*;
+use crate::Real;
+
+fn cases() -> usize {
+    std::env::var("OTG_SERVO_CORE_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2000)
+}
+
+fn ruckig_duration<const N: usize>(inp: &OtgInput<N>) -> Option<Real> {
+    let mut r = rk::InputParameter::<N>::new(None);
+    r.current_position = rk::DataArrayOrVec::Stack(inp.current_position);
+    r.current_velocity = rk::DataArrayOrVec::Stack(inp.current_velocity);
+    r.current_acceleration = rk::DataArrayOrVec::Stack(inp.current_acceleration);
+    r.target_position = rk::DataArrayOrVec::Stack(inp.target_position);
+    r.target_velocity = rk::DataArrayOrVec::Stack(inp.target_velocity);
+    r.target_acceleration = rk::DataArrayOrVec::Stack(inp.target_acceleration);
+    r.max_velocity = rk::DataArrayOrVec::Stack(inp.max_velocity);
+    r.max_acceleration = rk::DataArrayOrVec::Stack(inp.max_acceleration);
+    r.max_jerk = rk::DataArrayOrVec::Stack(inp.max_jerk);
+    r.min_velocity = inp.min_velocity.map(rk::DataArrayOrVec::Stack);
+    r.min_acceleration = inp.min_acceleration.map(rk::DataArrayOrVec::Stack);
+    if inp.control_interface == ControlInterface::Velocity {
+        r.control_interface = rk::ControlInterface::Velocity;
+    }
+    let mut otg = rk::Ruckig::<N, rk::IgnoreErrorHandler>::new(None, 0.001);
+    let mut traj = rk::Trajectory::new(None);
+    match otg.calculate(&r, &mut traj) {
+        Ok(rk::RuckigResult::Working) => Some(traj.get_duration()),
+        _ => None,
+    }
+}
+
+fn random_input<const N: usize>(rng: &mut ChaCha8Rng, kind: usize) -> OtgInput<N> {
+    let mut inp = OtgInput::<N>::default();
+    for i in 0..N {
+        let vmax: Real = rng.random_range(0.1..5.0);
+        let amax: Real = rng.random_range(0.1..5.0);
+        let jmax: Real = rng.random_range(0.1..10.0);
+        inp.max_velocity[i] = vmax;
+        inp.max_acceleration[i] = amax;
+        inp.max_jerk[i] = jmax;
+        inp.current_position[i] = rng.random_range(-5.0..5.0);
+        inp.target_position[i] = rng.random_range(-5.0..5.0);
+        if kind >= 1 {
+            inp.current_velocity[i] = rng.random_range(-vmax..vmax);
+            let a0: Real = rng.random_range(-amax..amax);
+            // Keep the start inside the limits (no brake) for the optimality check.
+            let rest = inp.current_velocity[i] + a0 * a0.abs() / (2.0 * jmax);
+            if rest.abs() < vmax {
+                inp.current_acceleration[i] = a0;
+            }
+        }
+        if kind >= 2 {
+            inp.target_velocity[i] = rng.random_range(-vmax..vmax);
+            let af: Real = rng.random_range(-amax..amax);
+            let before = inp.target_velocity[i] - af * af.abs() / (2.0 * jmax);
+            if before.abs() < vmax {
+                inp.target_acceleration[i] = af;
+            }
+        }
+    }
+    inp
+}
+
+fn compare<const N: usize>(kind: usize, seed: u64) -> (usize, usize, usize, Real) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut otg = Otg::<N>::new(0.001);
+    let (mut worse, mut fallbacks, mut oracle_fail) = (0, 0, 0);
+    let mut max_rel: Real = 0.0;
+    for c in 0..cases() {
+        let inp = random_input::<N>(&mut rng, kind);
+        let mut traj = Trajectory::<N>::default();
+        let st = otg.calculate(&inp, &mut traj);
+        if st != OtgStatus::Working {
+            fallbacks += 1;
+            if fallbacks < 4 {
+                eprintln!("kind {kind} case {c}: {st:?} {inp:?}");
+            }
+            continue;
+        }
+        let ours = traj.duration();
+        match ruckig_duration(&inp) {
+            Some(theirs) => {
+                let rel = (ours - theirs) / theirs.max(1e-300);
+                if rel > 1e-9 {
+                    worse += 1;
+                    if worse < 4 {
+                        eprintln!("kind {kind} case {c}: ours {ours} ruckig {theirs} {inp:?}");
+                    }
+                }
+                max_rel = max_rel.max(rel);
+            }
+            None => oracle_fail += 1,
+        }
+    }
+    (worse, fallbacks, oracle_fail, max_rel)
+}
+
+#[test]
+fn durations_match_ruckig() {
+    let mut total_bad = 0;
+    for kind in 0..3 {
+        let r1 = compare::<1>(kind, 1 + kind as u64);
+        let r3 = compare::<3>(kind, 100 + kind as u64);
+        eprintln!(
+            "kind {kind}: 1 DOF (worse, fallback, oracle fail, max rel) {r1:?}; 3 DOF {r3:?}"
+        );
+        total_bad += r1.0 + r1.1 + r3.0 + r3.1;
+    }
+    assert_eq!(total_bad, 0);
+}
