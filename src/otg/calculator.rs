@@ -87,34 +87,70 @@ fn brake_to_rest(p0: Real, v0: Real, a0: Real, lim: &Limits) -> Profile {
     p
 }
 
-/// The smallest duration `≥ lower` that no synchronized DOF blocks.
-fn synchronize<const N: usize>(plans: &[DofPlan; N], lower: Real) -> Real {
-    let blocked = |t: Real| {
-        plans.iter().any(|d| {
-            d.sync
-                && d.s1.is_some_and(|s| {
-                    (0..s.blocked_count).any(|k| {
-                        let (lo, hi) = s.blocked[k];
-                        t > lo + d.brake && t < hi + d.brake
-                    })
-                })
-        })
-    };
-    if !blocked(lower) {
-        return lower;
-    }
+/// The smallest duration `> after` among the synchronized DOFs' step-1 candidate durations
+/// and blocked-interval ends (each a duration at which that DOF surely has a profile).
+fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<Real> {
     let mut best = Real::INFINITY;
+    let eps = 1e-12 * (1.0 + after.abs());
     for d in plans.iter().filter(|d| d.sync) {
         if let Some(s) = d.s1 {
+            for k in 0..s.count {
+                let t = s.candidates[k].duration + d.brake;
+                if t > after + eps && t < best {
+                    best = t;
+                }
+            }
             for k in 0..s.blocked_count {
-                let hi = s.blocked[k].1 + d.brake;
-                if hi >= lower && hi < best && !blocked(hi) {
-                    best = hi;
+                let t = s.blocked[k].1 + d.brake;
+                if t > after + eps && t < best {
+                    best = t;
                 }
             }
         }
     }
-    if best.is_finite() { best } else { lower }
+    best.is_finite().then_some(best)
+}
+
+/// The profile of DOF `i` with duration `t_i` (its own time-optimal one when `t_i` is its
+/// minimal duration); `None` if no valid profile was found.
+fn build_dof<const N: usize>(
+    inp: &OtgInput<N>,
+    i: usize,
+    d: &DofPlan,
+    t_i: Real,
+) -> Option<Profile> {
+    let lim = inp.limits(i);
+    let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
+    let own = t_i - d.t_min <= 1e-12 * (1.0 + t_i);
+    let mut prof = d.start;
+    if let (Some(pb), Some(s1)) = (d.problem, d.s1) {
+        let pf = Some(inp.target_position[i]);
+        let c = if own {
+            s1.candidates[s1.best]
+        } else {
+            step2(&pb, &s1, t_i - d.brake)?
+        };
+        push_candidate(&mut prof, &pb, &c);
+        if !valid(&prof, &lim, pf, vf, af) {
+            return None;
+        }
+        snap(&mut prof, pf, vf, af);
+    } else if let Some(tr) = d.vel {
+        let tr2 = if own {
+            tr
+        } else {
+            let (_, vb, ab) = d.start.end();
+            velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)?
+        };
+        push_transition(&mut prof, &tr2);
+        if !valid(&prof, &lim, None, vf, af) {
+            return None;
+        }
+        snap(&mut prof, None, vf, af);
+    } else {
+        return None;
+    }
+    Some(prof)
 }
 
 /// Computes the trajectory for a validated input. Returns the fallback used, if any.
@@ -174,93 +210,78 @@ pub(crate) fn calculate<const N: usize>(
         };
     }
 
-    // The synchronized duration.
+    // The synchronized duration: the smallest duration ≥ every minimal duration for which
+    // every synchronized DOF has a profile. Tried in increasing order: the largest minimal
+    // duration, then the step-1 candidate durations and blocked-interval ends above it
+    // (at most `N · MAX_CANDIDATES` tries).
     let mut lower = inp.minimum_duration.unwrap_or(0.0);
     for d in plans.iter() {
         lower = lower.max(d.t_min);
     }
-    let t_sync = synchronize(&plans, lower);
-
-    // Step 2 and profiles.
+    for i in 0..N {
+        traj.independent[i] = plans[i].t_min;
+    }
+    let own_t = |i: usize| match inp.minimum_duration {
+        Some(m) if m > plans[i].t_min => m,
+        _ => plans[i].t_min,
+    };
+    let mut t_sync = lower;
+    let mut synced = false;
+    let mut out = [Profile::default(); N];
+    for _ in 0..=N * super::step1::MAX_CANDIDATES {
+        let mut all = true;
+        for i in 0..N {
+            if !inp.enabled[i] || !plans[i].sync {
+                continue;
+            }
+            match build_dof(inp, i, &plans[i], t_sync) {
+                Some(p) => out[i] = p,
+                None => {
+                    all = false;
+                    break;
+                }
+            }
+        }
+        if all {
+            synced = true;
+            break;
+        }
+        match next_candidate(&plans, t_sync) {
+            Some(t) => t_sync = t,
+            None => break,
+        }
+    }
     let mut duration: Real = 0.0;
     for i in 0..N {
-        let lim = inp.limits(i);
-        let d = plans[i];
-        let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
-        let pf = position.then_some(inp.target_position[i]);
-        traj.independent[i] = d.t_min;
-        let mut prof = d.start;
+        let d = &plans[i];
         if !inp.enabled[i] {
-            traj.profiles[i] = prof;
+            out[i] = d.start;
             continue;
         }
-        let t_i = if d.sync {
-            t_sync
+        let prof = if d.sync && synced {
+            Some(out[i])
+        } else if d.sync {
+            // Fallback: synchronized where possible at the lower bound, own profile otherwise.
+            build_dof(inp, i, d, lower).or_else(|| {
+                fallback.get_or_insert(FallbackKind::Unsynchronized);
+                build_dof(inp, i, d, d.t_min)
+            })
         } else {
-            // Own profile, stretched to the minimum duration if one is given.
-            match inp.minimum_duration {
-                Some(m) if m > d.t_min => m,
-                _ => d.t_min,
-            }
+            build_dof(inp, i, d, own_t(i))
         };
-        let mut ok = false;
-        if let (Some(pb), Some(s1)) = (d.problem, d.s1) {
-            let best = s1.candidates[s1.best];
-            let c = if t_i - d.t_min <= 1e-12 * (1.0 + t_i) {
-                Some(best)
-            } else {
-                step2(&pb, &s1, t_i - d.brake)
-            };
-            let mut attempt = prof;
-            if let Some(c) = c {
-                push_candidate(&mut attempt, &pb, &c);
-                ok = valid(&attempt, &lim, pf, vf, af);
-            }
-            if !ok {
-                attempt = prof;
-                push_candidate(&mut attempt, &pb, &best);
-                if valid(&attempt, &lim, pf, vf, af) {
-                    fallback.get_or_insert(FallbackKind::Unsynchronized);
-                    ok = true;
-                }
-            }
-            prof = attempt;
-        } else if let Some(tr) = d.vel {
-            let tr2 = if t_i - d.t_min <= 1e-12 * (1.0 + t_i) {
-                Some(tr)
-            } else {
-                let (_, vb, ab) = d.start.end();
-                velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)
-            };
-            let mut attempt = prof;
-            if let Some(t2) = tr2 {
-                push_transition(&mut attempt, &t2);
-                ok = valid(&attempt, &lim, None, vf, af);
-            }
-            if !ok {
-                attempt = prof;
-                push_transition(&mut attempt, &tr);
-                if valid(&attempt, &lim, None, vf, af) {
-                    fallback.get_or_insert(FallbackKind::Unsynchronized);
-                    ok = true;
-                }
-            }
-            prof = attempt;
-        }
-        if ok {
-            snap(&mut prof, pf, vf, af);
-        } else {
+        out[i] = prof.unwrap_or_else(|| {
             fallback = Some(FallbackKind::Brake);
-            let (p0, v0, a0) = (
+            let lim = inp.limits(i);
+            brake_to_rest(
                 inp.current_position[i],
                 inp.current_velocity[i],
                 inp.current_acceleration[i],
-            );
-            prof = brake_to_rest(p0, v0, a0, &lim);
-        }
-        duration = duration.max(prof.duration());
-        traj.profiles[i] = prof;
+                &lim,
+            )
+        });
+        duration = duration.max(out[i].duration());
     }
+    traj.profiles = out;
     traj.duration = duration;
 
     if inp.synchronization == Synchronization::Phase && position && fallback.is_none() {

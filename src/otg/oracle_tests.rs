@@ -118,3 +118,49 @@ fn durations_match_ruckig() {
     }
     assert_eq!(total_bad, 0);
 }
+
+#[test]
+#[ignore]
+fn debug_case() {
+    let mut rng = ChaCha8Rng::seed_from_u64(102);
+    for c in 0..=175 {
+        let inp = random_input::<3>(&mut rng, 2);
+        if c != 175 {
+            continue;
+        }
+        for i in 0..3 {
+            let mut one = OtgInput::<1>::default();
+            one.current_position = [inp.current_position[i]];
+            one.current_velocity = [inp.current_velocity[i]];
+            one.current_acceleration = [inp.current_acceleration[i]];
+            one.target_position = [inp.target_position[i]];
+            one.target_velocity = [inp.target_velocity[i]];
+            one.target_acceleration = [inp.target_acceleration[i]];
+            one.max_velocity = [inp.max_velocity[i]];
+            one.max_acceleration = [inp.max_acceleration[i]];
+            one.max_jerk = [inp.max_jerk[i]];
+            let pb = step1::PositionProblem {
+                v0: one.current_velocity[0],
+                a0: one.current_acceleration[0],
+                vf: one.target_velocity[0],
+                af: one.target_acceleration[0],
+                dp: one.target_position[0] - one.current_position[0],
+                lim: one.limits(0),
+            };
+            let s = step1::step1(&pb).unwrap();
+            eprintln!("dof {i}: ruckig {:?}", ruckig_duration(&one));
+            for k in 0..s.count {
+                eprintln!("   cand {:?}", s.candidates[k]);
+            }
+            eprintln!("   blocked {:?} n {}", s.blocked, s.blocked_count);
+        }
+        let mut traj = Trajectory::<3>::default();
+        let mut otg = Otg::<3>::new(0.001);
+        let st = otg.calculate(&inp, &mut traj);
+        eprintln!(
+            "{st:?} ours {} ruckig {:?}",
+            traj.duration(),
+            ruckig_duration(&inp)
+        );
+    }
+}
