@@ -54,8 +54,15 @@ fn push_transition(p: &mut Profile, tr: &Transition) {
     }
 }
 
-/// Whether a built profile ends in the target state and respects the limits.
-fn valid(p: &Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) -> bool {
+/// Whether a built profile ends in the target state and respects the limits. Leading
+/// segments that start with the velocity still outside its limits (a brake that cannot avoid
+/// an overshoot with the given jerk) become part of the brake.
+fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) -> bool {
+    while p.brake_count < p.count
+        && (p.v[p.brake_count] > lim.v_max || p.v[p.brake_count] < lim.v_min)
+    {
+        p.brake_count += 1;
+    }
     let (pe, ve, ae) = p.end();
     let pos_ok = pf.is_none_or(|pf| (pe - pf).abs() <= TOL_P);
     pos_ok
@@ -131,7 +138,7 @@ fn build_dof<const N: usize>(
             step2(&pb, &s1, t_i - d.brake)?
         };
         push_candidate(&mut prof, &pb, &c);
-        if !valid(&prof, &lim, pf, vf, af) {
+        if !valid(&mut prof, &lim, pf, vf, af) {
             return None;
         }
         snap(&mut prof, pf, vf, af);
@@ -143,7 +150,7 @@ fn build_dof<const N: usize>(
             velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)?
         };
         push_transition(&mut prof, &tr2);
-        if !valid(&prof, &lim, None, vf, af) {
+        if !valid(&mut prof, &lim, None, vf, af) {
             return None;
         }
         snap(&mut prof, None, vf, af);
@@ -337,7 +344,7 @@ fn phase<const N: usize>(inp: &OtgInput<N>, plans: &[DofPlan; N], traj: &mut Tra
         }
         let lim = inp.limits(i);
         let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
-        if !valid(&p, &lim, Some(inp.target_position[i]), vf, af) {
+        if !valid(&mut p, &lim, Some(inp.target_position[i]), vf, af) {
             return;
         }
         snap(&mut p, Some(inp.target_position[i]), vf, af);

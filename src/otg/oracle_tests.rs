@@ -50,7 +50,7 @@ fn random_input<const N: usize>(rng: &mut ChaCha8Rng, kind: usize) -> OtgInput<N
         inp.max_jerk[i] = jmax;
         inp.current_position[i] = rng.random_range(-5.0..5.0);
         inp.target_position[i] = rng.random_range(-5.0..5.0);
-        if kind >= 1 {
+        if kind >= 1 && kind != 3 {
             inp.current_velocity[i] = rng.random_range(-vmax..vmax);
             let a0: Real = rng.random_range(-amax..amax);
             // Keep the start inside the limits (no brake) for the optimality check.
@@ -59,7 +59,7 @@ fn random_input<const N: usize>(rng: &mut ChaCha8Rng, kind: usize) -> OtgInput<N
                 inp.current_acceleration[i] = a0;
             }
         }
-        if kind >= 2 {
+        if kind == 2 || kind == 4 {
             inp.target_velocity[i] = rng.random_range(-vmax..vmax);
             let af: Real = rng.random_range(-amax..amax);
             let before = inp.target_velocity[i] - af * af.abs() / (2.0 * jmax);
@@ -67,6 +67,42 @@ fn random_input<const N: usize>(rng: &mut ChaCha8Rng, kind: usize) -> OtgInput<N
                 inp.target_acceleration[i] = af;
             }
         }
+    }
+    match kind {
+        3 => {
+            let mut vmin = [0.0; N];
+            let mut amin = [0.0; N];
+            for i in 0..N {
+                vmin[i] = -rng.random_range(0.1..5.0);
+                amin[i] = -rng.random_range(0.1..5.0);
+                let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
+                let _ = (vf, af);
+            }
+            inp.min_velocity = Some(vmin);
+            inp.min_acceleration = Some(amin);
+            for i in 0..N {
+                inp.current_velocity[i] = 0.0;
+                inp.current_acceleration[i] = 0.0;
+            }
+        }
+        4 => inp.control_interface = ControlInterface::Velocity,
+        5 => {
+            for i in 0..N {
+                let e: Real = 10f64.powf(rng.random_range(-17.0..-6.0));
+                inp.target_position[i] = inp.current_position[i] + e * rng.random_range(-1.0..1.0);
+                inp.current_velocity[i] = e * rng.random_range(-1.0..1.0);
+                inp.current_acceleration[i] = e * rng.random_range(-1.0..1.0);
+                inp.target_velocity[i] = 0.0;
+                inp.target_acceleration[i] = 0.0;
+            }
+        }
+        6 => {
+            for i in 0..N {
+                inp.current_velocity[i] = inp.max_velocity[i] * rng.random_range(-2.0..2.0);
+                inp.current_acceleration[i] = inp.max_acceleration[i] * rng.random_range(-2.0..2.0);
+            }
+        }
+        _ => {}
     }
     inp
 }
@@ -108,7 +144,7 @@ fn compare<const N: usize>(kind: usize, seed: u64) -> (usize, usize, usize, Real
 #[test]
 fn durations_match_ruckig() {
     let mut total_bad = 0;
-    for kind in 0..3 {
+    for kind in 0..7 {
         let r1 = compare::<1>(kind, 1 + kind as u64);
         let r3 = compare::<3>(kind, 100 + kind as u64);
         eprintln!(
@@ -161,6 +197,78 @@ fn debug_case() {
             "{st:?} ours {} ruckig {:?}",
             traj.duration(),
             ruckig_duration(&inp)
+        );
+    }
+}
+
+fn one(p0: Real, v0: Real, a0: Real, pf: Real, vmax: Real, amax: Real, jmax: Real) -> OtgInput<1> {
+    let mut inp = OtgInput::<1>::default();
+    inp.current_position = [p0];
+    inp.current_velocity = [v0];
+    inp.current_acceleration = [a0];
+    inp.target_position = [pf];
+    inp.max_velocity = [vmax];
+    inp.max_acceleration = [amax];
+    inp.max_jerk = [jmax];
+    inp
+}
+
+#[test]
+#[ignore]
+fn debug_one() {
+    for inp in [
+        one(
+            -1.378983866951653,
+            2.174059027822156e-12,
+            2.4787773436527945e-12,
+            -1.3789838669494763,
+            1.7256025752041848,
+            1.5863235872981352,
+            4.926259326887745,
+        ),
+        one(
+            0.5577417503193383,
+            -1.414717527098905,
+            3.252947495373566,
+            3.268106924002643,
+            2.0352326745013003,
+            2.4219246938706287,
+            0.615498439461256,
+        ),
+    ] {
+        let lim = inp.limits(0);
+        let (b, vb, ab) = brake::brake(
+            inp.current_velocity[0],
+            inp.current_acceleration[0],
+            &lim,
+            true,
+        );
+        eprintln!("brake {b:?} -> {vb} {ab}");
+        let mut pr = profile::Profile::start(
+            inp.current_position[0],
+            inp.current_velocity[0],
+            inp.current_acceleration[0],
+        );
+        for k in 0..b.count {
+            pr.push(b.seg[k].0, b.seg[k].1);
+        }
+        let pb = step1::PositionProblem {
+            v0: vb,
+            a0: ab,
+            vf: 0.0,
+            af: 0.0,
+            dp: inp.target_position[0] - pr.end().0,
+            lim,
+        };
+        let s = step1::step1(&pb);
+        eprintln!("{s:?}");
+        let mut traj = Trajectory::<1>::default();
+        let st = Otg::<1>::new(0.001).calculate(&inp, &mut traj);
+        eprintln!(
+            "{st:?} ours {} ruckig {:?} {:?}",
+            traj.duration(),
+            ruckig_duration(&inp),
+            traj.profiles[0]
         );
     }
 }

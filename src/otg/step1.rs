@@ -44,6 +44,10 @@ pub(crate) enum Family {
     /// A first jerk segment of sign `s` from `a0` to `a1 = vp`, a plateau `tc` at `a1` (only at
     /// the acceleration limit), then the time-optimal transition to `(vf, af)`.
     Head(i8),
+    /// Near-degenerate inputs: `vp = 0` nothing, `1` the acceleration change alone, `2` the
+    /// time-optimal velocity transition alone, each used only when it already ends within the
+    /// final-state tolerances; then a zero-jerk hold `tc` (step 2).
+    Snap,
     /// The time reverse of [`Family::Head`]: the time-optimal transition to `(v2, a2 = vp)`,
     /// a plateau `tc`, and a last jerk segment (sign `s` in reversed time) to `af`.
     Tail(i8),
@@ -120,6 +124,25 @@ impl PositionProblem {
             }
         };
         match c.family {
+            Family::Snap => {
+                let l = &self.lim;
+                if c.vp == 1.0 {
+                    let j = if self.af >= self.a0 {
+                        l.j_max
+                    } else {
+                        -l.j_max
+                    };
+                    push(j, (self.af - self.a0).abs() / l.j_max);
+                } else if c.vp == 2.0 {
+                    let tr = transition(
+                        self.v0, self.a0, self.vf, self.af, l.a_max, l.a_min, l.j_max,
+                    );
+                    for k in 0..3 {
+                        push(tr.j[k], tr.t[k]);
+                    }
+                }
+                push(0.0, c.tc);
+            }
             Family::Peak => {
                 let (h1, h2) = self.halves(c.vp);
                 for k in 0..3 {
@@ -230,6 +253,24 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     let l = pb.lim;
     let dp = pb.dp;
 
+    // Near-degenerate: nothing, the acceleration change alone or the velocity transition alone
+    // (each a lower bound of the next) already ends within the final-state tolerances.
+    for level in 0..3 {
+        let c = Candidate {
+            family: Family::Snap,
+            vp: level as Real,
+            tc: 0.0,
+            duration: 0.0,
+        };
+        let (seg, n) = pb.segments(&c);
+        let duration = seg[..n].iter().map(|x| x.1).sum();
+        let c = Candidate { duration, ..c };
+        if check(pb, &c) {
+            s.add(c);
+            return Some(s);
+        }
+    }
+
     let mut pts = [0.0; 8];
     let n = pb.breakpoints(&mut pts);
     let g = |x: Real| pb.eval(x).0 - dp;
@@ -339,6 +380,12 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     Some(s)
 }
 
+/// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
+/// [unit/s], acceleration [unit/s²].
+const SNAP_POSITION: Real = 1e-8;
+const SNAP_VELOCITY: Real = 1e-8;
+const SNAP_ACCELERATION: Real = 1e-10;
+
 /// Grid points per parameter range of the head / tail families.
 const TURN_SAMPLES: usize = 8;
 
@@ -351,9 +398,9 @@ pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
     }
     let (pe, ve, ae) = p.end();
     let l = &pb.lim;
-    (pe - pb.dp).abs() <= 1e-9
-        && (ve - pb.vf).abs() <= 1e-9
-        && (ae - pb.af).abs() <= 1e-10
+    (pe - pb.dp).abs() < SNAP_POSITION
+        && (ve - pb.vf).abs() < SNAP_VELOCITY
+        && (ae - pb.af).abs() < SNAP_ACCELERATION
         && p.within_limits(l.v_min, l.v_max, l.a_min, l.a_max)
 }
 

@@ -27,6 +27,18 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
             return Some(c);
         }
     }
+    // Near-degenerate: the snapped profile, held until `t`, if still within the tolerances.
+    let best_c = s1.candidates[s1.best];
+    if best_c.family == Family::Snap {
+        let c = Candidate {
+            tc: (t - best_c.duration).max(0.0),
+            duration: t,
+            ..best_c
+        };
+        if check(pb, &c) {
+            return Some(c);
+        }
+    }
     let dp = pb.dp;
     let f = |x: Real| {
         let (d, tt) = pb.eval(x);
@@ -58,7 +70,6 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     let xs = &mut xs[..n];
     xs.sort_unstable_by(|a, b| a.total_cmp(b));
 
-    let best_c = s1.candidates[s1.best];
     let target = if best_c.family == Family::Peak {
         best_c.vp
     } else {

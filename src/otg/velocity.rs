@@ -3,7 +3,8 @@
 //! Step 1 is the time-optimal [`transition`]. Step 2, for a prescribed duration `T`, keeps the
 //! three-segment pattern `s·J, 0, −s·J` with a plateau at a free acceleration `ap`: with
 //! `t0 = s(ap − a0)/J`, `t2 = s(ap − af)/J`, `t1 = T − t0 − t2 ≥ 0`, the velocity change is a
-//! quadratic in `ap`: `ap² − ap (s J T + a0 + af) + (a0² + af²)/2 + s J Δv = 0`.
+//! quadratic in `ap`: `ap² − ap (s J T + a0 + af) + (a0² + af²)/2 + s J Δv = 0`. When the
+//! plateau lies between `a0` and `af`, both jerks have the same sign and `ap` is linear in `Δv`.
 
 use super::input::Limits;
 use super::transition::{Transition, transition};
@@ -48,6 +49,22 @@ pub(crate) fn velocity_step2(
             return Some(Transition {
                 j: [s * jm, 0.0, -s * jm],
                 t: [t0, (t - t0 - t2).max(0.0), t2],
+                duration: t,
+                displacement: 0.0,
+            });
+        }
+    }
+    // Monotone pattern: jerk s, plateau at ap between a0 and af, jerk s (t1 = T − |af − a0|/J).
+    let s = if af >= a0 { 1.0 } else { -1.0 };
+    let t1 = t - (af - a0).abs() / jm;
+    if t1 > 0.0 {
+        let ap = (dv - (af * af - a0 * a0) / (2.0 * jm) * s) / t1;
+        let (lo, hi) = if a0 <= af { (a0, af) } else { (af, a0) };
+        if ap >= lo - 1e-12 * (1.0 + lo.abs()) && ap <= hi + 1e-12 * (1.0 + hi.abs()) {
+            let ap = ap.clamp(lo, hi);
+            return Some(Transition {
+                j: [s * jm, 0.0, s * jm],
+                t: [(ap - a0).abs() / jm, t1, (af - ap).abs() / jm],
                 duration: t,
                 displacement: 0.0,
             });
