@@ -8,7 +8,7 @@ use super::step1::{Candidate, PositionProblem, Step1, step1};
 use super::step2::step2;
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
-use super::velocity::{velocity_step1, velocity_step2};
+use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
 use crate::Real;
 
 /// Which documented fallback produced a trajectory.
@@ -35,6 +35,8 @@ struct DofPlan {
     problem: Option<PositionProblem>,
     s1: Option<Step1>,
     vel: Option<Transition>,
+    /// Velocity interface: durations where its patterns start to be feasible (without brake).
+    vel_starts: [Real; 4],
     brake: Real,
     t_min: Real,
     sync: bool,
@@ -58,7 +60,8 @@ fn push_transition(p: &mut Profile, tr: &Transition) {
 /// segments that start with the velocity still outside its limits (a brake that cannot avoid
 /// an overshoot with the given jerk) become part of the brake.
 fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) -> bool {
-    while p.brake_count < p.count
+    while pf.is_some()
+        && p.brake_count < p.count
         && (p.v[p.brake_count] > lim.v_max || p.v[p.brake_count] < lim.v_min)
     {
         p.brake_count += 1;
@@ -68,7 +71,12 @@ fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) ->
     pos_ok
         && (ve - vf).abs() <= TOL_V
         && (ae - af).abs() <= TOL_A
-        && p.within_limits(lim.v_min, lim.v_max, lim.a_min, lim.a_max)
+        && if pf.is_some() {
+            p.within_limits(lim.v_min, lim.v_max, lim.a_min, lim.a_max)
+        } else {
+            // The velocity interface limits the acceleration only (as the peer).
+            p.within_limits(Real::NEG_INFINITY, Real::INFINITY, lim.a_min, lim.a_max)
+        }
 }
 
 /// Snaps the last state onto the target (removes rounding residue below the tolerances).
@@ -100,6 +108,14 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
     let mut best = Real::INFINITY;
     let eps = 1e-12 * (1.0 + after.abs());
     for d in plans.iter().filter(|d| d.sync) {
+        if d.vel.is_some() {
+            for &t0 in &d.vel_starts {
+                let t = t0 + d.brake;
+                if t > after + eps && t < best {
+                    best = t;
+                }
+            }
+        }
         if let Some(s) = d.s1 {
             for k in 0..s.count {
                 let t = s.candidates[k].duration + d.brake;
@@ -209,6 +225,7 @@ pub(crate) fn calculate<const N: usize>(
             let tr = velocity_step1(vb, ab, vf, af, &lim);
             d.t_min = d.brake + tr.duration;
             d.vel = Some(tr);
+            d.vel_starts = velocity_candidates(vb, ab, vf, af, &lim);
         }
         d.sync = match inp.synchronization {
             Synchronization::None => false,

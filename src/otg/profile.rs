@@ -174,7 +174,11 @@ impl Profile {
     /// Whether velocity and acceleration stay within the limits (plus `tol`) after the brake
     /// part, checked at segment boundaries and at interior velocity extrema.
     pub fn within_limits(&self, v_min: Real, v_max: Real, a_min: Real, a_max: Real) -> bool {
-        let tol_v = 1e-12 * (1.0 + v_max.abs().max(v_min.abs()));
+        let tol_v = if v_max.is_finite() {
+            1e-12 * (1.0 + v_max.abs().max(v_min.abs()))
+        } else {
+            0.0
+        };
         let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
         for k in self.brake_count..=self.count {
             let (v, a) = (self.v[k], self.a[k]);

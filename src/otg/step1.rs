@@ -262,6 +262,22 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             tc: 0.0,
             duration: 0.0,
         };
+        // Cheap closed-form rejection before building the profile.
+        let (dp_end, dv_end) = match level {
+            0 => (0.0, pb.v0),
+            1 => {
+                let j = if pb.af >= pb.a0 { l.j_max } else { -l.j_max };
+                let (p1, v1, _) = integrate(0.0, pb.v0, pb.a0, j, (pb.af - pb.a0).abs() / l.j_max);
+                (p1, v1)
+            }
+            _ => {
+                let tr = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
+                (tr.displacement, pb.vf)
+            }
+        };
+        if (dp_end - dp).abs() >= SNAP_POSITION || (dv_end - pb.vf).abs() >= SNAP_VELOCITY {
+            continue;
+        }
         let (seg, n) = pb.segments(&c);
         let duration = seg[..n].iter().map(|x| x.1).sum();
         let c = Candidate { duration, ..c };
@@ -336,7 +352,6 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     // Profiles whose acceleration turns without passing through zero.
     if pb.a0 != 0.0 || pb.af != 0.0 {
         turn_candidates(pb, false, &mut s);
-        turn_candidates(&pb.reversed(), true, &mut s);
     }
 
     if s.count == 0 {
@@ -429,8 +444,14 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             }
         };
         let orig = if tail { pb.reversed() } else { *pb };
-        // Turning acceleration between a0 and the limit.
-        let (lo, hi) = (pb.a0, lim_a);
+        // The shape s, −s, s with turning accelerations a1, a2 is already in the peak family
+        // when the middle segment crosses zero; otherwise a1 lies on the far side of zero from
+        // the limit (needs s·a0 < 0) or a2 on the near side (needs s·af > 0).
+        let (a0s, afs) = (sf * pb.a0, sf * pb.af);
+        if !(a0s < 0.0 || afs > 0.0) {
+            continue;
+        }
+        let (lo, hi) = (pb.a0, if afs > 0.0 { lim_a } else { 0.0 });
         if (hi - lo) * sf > 0.0 {
             let g = |a1: Real| pb.head(sf, a1, 0.0).0 - pb.dp;
             let mut xa = lo;
@@ -458,7 +479,7 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         );
         let v_lim = if s > 0 { l.v_max } else { l.v_min };
         let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
-        if tp_end > 0.0 {
+        if afs > 0.0 && tp_end > 0.0 {
             let g = |tp: Real| pb.head(sf, lim_a, tp).0 - pb.dp;
             let mut xa = 0.0;
             let mut ga = g(xa);

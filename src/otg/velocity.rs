@@ -15,6 +15,46 @@ pub(crate) fn velocity_step1(v0: Real, a0: Real, vf: Real, af: Real, l: &Limits)
     transition(v0, a0, vf, af, l.a_max, l.a_min, l.j_max)
 }
 
+/// Durations at which the velocity-interface patterns start to be feasible (the feasible
+/// durations are a union of intervals starting there; infinite where a pattern never is):
+/// the time-optimal profile forced to either jerk direction, and the two ends of the
+/// monotone pattern.
+pub(crate) fn velocity_candidates(v0: Real, a0: Real, vf: Real, af: Real, l: &Limits) -> [Real; 4] {
+    let jm = l.j_max;
+    let dv = vf - v0;
+    let mut out = [Real::INFINITY; 4];
+    for (k, s) in [1.0, -1.0].into_iter().enumerate() {
+        let (b0, bf, w) = (s * a0, s * af, s * dv);
+        let lim = if s > 0.0 { l.a_max } else { -l.a_min };
+        let sq = 0.5 * (b0 * b0 + bf * bf) + jm * w;
+        if sq < 0.0 {
+            continue;
+        }
+        let bp = sq.sqrt();
+        if bp < b0.max(bf) {
+            continue;
+        }
+        out[k] = if bp <= lim {
+            (2.0 * bp - b0 - bf) / jm
+        } else {
+            let t1 = (w - (2.0 * lim * lim - b0 * b0 - bf * bf) / (2.0 * jm)) / lim;
+            (2.0 * lim - b0 - bf) / jm + t1.max(0.0)
+        };
+    }
+    let s = if af >= a0 { 1.0 } else { -1.0 };
+    let base = (af - a0).abs() / jm;
+    let rest = dv - s * (af * af - a0 * a0) / (2.0 * jm);
+    for (k, ap) in [a0, af].into_iter().enumerate() {
+        if ap != 0.0 {
+            let t1 = rest / ap;
+            if t1 >= 0.0 {
+                out[2 + k] = base + t1;
+            }
+        }
+    }
+    out
+}
+
 /// Velocity-interface profile of duration `t`; `None` if the pattern has no solution.
 pub(crate) fn velocity_step2(
     v0: Real,
