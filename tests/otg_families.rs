@@ -1,0 +1,354 @@
+//! The randomized families of issue #2 against our `Otg`, with rsruckig as the optimality
+//! oracle. For every case: status Working, the trajectory passes the checker of
+//! `tests/common/checker.rs` (limits, |Δa| <= j_max·T, final state, duration >= every
+//! independent minimum), the duration equals rsruckig's to 1e-9 relative wherever rsruckig
+//! succeeds (shorter is allowed, it passed every check), and every 8th case with a duration
+//! under 5 s also runs in closed loop (`update` + `pass_to_input`). Trajectories longer than
+//! 20 s (a few %, counted) are sampled at 20 000 uniform points plus every switching time.
+//!
+//! Case counts: `OTG_SERVO_OTG_<FAMILY>_CASES`, or all scaled by `OTG_SERVO_OTG_CASES` (the
+//! total; default 200 000). One reported case re-runs alone with `OTG_SERVO_OTG_CASE=<index>`.
+//! `cargo test --profile test-opt --test otg_families -- --nocapture` prints one table row per
+//! family.
+
+mod common;
+
+use common::case::{Case, Sync};
+use common::checker::{Generator, Sampled, check_closed_loop, check_cycle, check_trajectory};
+use common::families::{Family, limits, logu, sym};
+use common::ours::OurGenerator;
+use common::ruckig::{RuckigGenerator, profile_defect};
+use common::{CYCLE, case_count, case_rng, only_case};
+use rand::Rng;
+
+/// Relative duration tolerance against rsruckig.
+const REL: f64 = 1e-9;
+
+#[derive(Default)]
+struct Tally {
+    cases: usize,
+    failures: usize,
+    ruckig_errors: usize,
+    ruckig_jerk_violations: usize,
+    shorter: usize,
+    max_mismatch: f64,
+    closed_loops: usize,
+    coarse: usize,
+    messages: Vec<String>,
+}
+
+impl Tally {
+    fn fail(&mut self, msg: String) {
+        self.failures += 1;
+        if self.messages.len() < 5 {
+            self.messages.push(msg);
+        }
+    }
+
+    fn report(&self, name: &str, secs: f64) {
+        println!(
+            "| {name} | {} | {} | {} | {} | {} | {:.1e} | {} | {} | {secs:.1} |",
+            self.cases,
+            self.failures,
+            self.ruckig_errors,
+            self.ruckig_jerk_violations,
+            self.shorter,
+            self.max_mismatch,
+            self.closed_loops,
+            self.coarse
+        );
+        for m in &self.messages {
+            println!("  FAIL {m}");
+        }
+        assert_eq!(
+            self.failures, 0,
+            "{name}: {} of {} cases failed",
+            self.failures, self.cases
+        );
+    }
+}
+
+fn header() {
+    println!(
+        "\n| family | cases | failures | rsruckig errors | rsruckig jerk violations | shorter than \
+         rsruckig | max rel. duration mismatch | closed loops | sampled coarser (> 20 s) | s |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+}
+
+/// Compares our duration with rsruckig's on the same case.
+fn compare(tally: &mut Tally, ours: f64, theirs: f64) -> Result<(), String> {
+    let tol = REL * theirs + 1e-15;
+    if ours > theirs + tol {
+        return Err(format!("duration {ours} longer than rsruckig's {theirs}"));
+    }
+    if ours < theirs - tol {
+        tally.shorter += 1;
+    } else if theirs > 0.0 {
+        tally.max_mismatch = tally.max_mismatch.max((ours - theirs).abs() / theirs);
+    }
+    Ok(())
+}
+
+fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
+    let mut rng = case_rng(family.seed(), index);
+    let _ = family.dofs(&mut rng);
+    let case: Case<N> = family.draw(&mut rng);
+    tally.cases += 1;
+    let label = |msg: String| {
+        format!(
+            "{} case {index} ({N} DOF): {msg}\n    input: {}",
+            family.name(),
+            case.to_json()
+        )
+    };
+    let mut ours = OurGenerator::<N>::new(CYCLE);
+    let mut ruckig = RuckigGenerator::<N>::new(CYCLE);
+    let traj = match ours.calculate(&case) {
+        Ok(t) => t,
+        Err(e) => return tally.fail(label(format!("status {e}"))),
+    };
+    let stats = match check_trajectory(&case, &traj, CYCLE) {
+        Ok(s) => s,
+        Err(e) => return tally.fail(label(e)),
+    };
+    tally.coarse += usize::from(stats.coarse);
+    match ruckig.calculate(&case) {
+        Ok(rt) => {
+            if profile_defect(&case, &rt).is_some() {
+                tally.ruckig_jerk_violations += 1;
+            }
+            if let Err(e) = compare(tally, stats.duration, rt.duration()) {
+                return tally.fail(label(e));
+            }
+            if case.sync == Sync::Phase {
+                let scale = 1.0
+                    + (0..N)
+                        .map(|d| (case.pf[d] - case.p0[d]).abs())
+                        .fold(0.0, f64::max);
+                let theirs = check_trajectory(&case, &rt, CYCLE).map(|s| s.line_deviation);
+                if let Ok(dev) = theirs
+                    && dev <= 1e-9 * scale
+                    && stats.line_deviation > 1e-9 * scale
+                {
+                    return tally.fail(label(format!(
+                        "rsruckig's phase-synchronized trajectory is a straight line, ours \
+                         deviates by {}",
+                        stats.line_deviation
+                    )));
+                }
+            }
+        }
+        Err(_) => tally.ruckig_errors += 1,
+    }
+    if index % 8 == 0 && stats.duration <= 5.0 {
+        tally.closed_loops += 1;
+        if let Err(e) = check_closed_loop(&case, &mut ours, CYCLE) {
+            tally.fail(label(format!("closed loop: {e}")));
+        }
+    }
+}
+
+fn run(family: Family, default: usize) {
+    let n = case_count(family.name(), default) as u64;
+    let start = std::time::Instant::now();
+    let mut tally = Tally::default();
+    for index in 0..n {
+        if only_case().is_some_and(|c| c != index) {
+            continue;
+        }
+        let mut rng = case_rng(family.seed(), index);
+        let dofs = family.dofs(&mut rng);
+        with_dofs!(dofs, one(family, index, &mut tally));
+    }
+    header();
+    tally.report(family.name(), start.elapsed().as_secs_f64());
+}
+
+#[test]
+fn family_wide() {
+    run(Family::Wide, 34_000);
+}
+
+#[test]
+fn family_high() {
+    run(Family::High, 10_000);
+}
+
+#[test]
+fn family_near_degenerate() {
+    run(Family::NearDegenerate, 40_000);
+}
+
+#[test]
+fn family_asymmetric() {
+    run(Family::Asymmetric, 8_000);
+}
+
+#[test]
+fn family_target_va() {
+    run(Family::TargetVa, 10_000);
+}
+
+#[test]
+fn family_velocity() {
+    run(Family::Velocity, 20_000);
+}
+
+#[test]
+fn family_brake() {
+    run(Family::Brake, 8_000);
+}
+
+#[test]
+fn family_phase() {
+    run(Family::Phase, 10_000);
+}
+
+/// Cycles per tracking episode (before the final freeze).
+const EPISODE: usize = 1000;
+const TRACKING_SEED: u64 = 0x7_4ac_c1e5;
+
+/// One tracking episode: the target moves, jumps, freezes and stops with jitter, retargeted
+/// every cycle, the state always being the previous output; then the target freezes and the
+/// OTG must reach it. Every cycle is a case: status Working/Finished and eqn (4) against the
+/// previous output; every 10th cycle the duration equals rsruckig's on the same input; every
+/// 100th cycle the whole trajectory passes the checker.
+fn episode<const N: usize>(index: u64, tally: &mut Tally) {
+    let mut rng = case_rng(TRACKING_SEED, index);
+    let mut c = Case::<N>::default();
+    limits(&mut rng, &mut c);
+    for d in 0..N {
+        c.p0[d] = sym(&mut rng, c.vmax[d]);
+    }
+    let mut base: [f64; N] = std::array::from_fn(|d| sym(&mut rng, 2.0 * c.vmax[d]));
+    let mut speed = [0.0; N];
+    let mut noise = 1e-3;
+    let mut phase_left = 0usize;
+    let mut ours = OurGenerator::<N>::new(CYCLE);
+    let mut ruckig = RuckigGenerator::<N>::new(CYCLE);
+    ours.set_input(&c);
+    let all = [true; N];
+    let label = |k: usize, msg: String, c: &Case<N>| {
+        format!(
+            "tracking episode {index} ({N} DOF) cycle {k}: {msg}\n    input: {}",
+            c.to_json()
+        )
+    };
+    for k in 0..EPISODE {
+        if phase_left == 0 {
+            phase_left = rng.random_range(50..300);
+            match rng.random_range(0..4) {
+                0 => {
+                    // The object jumps (vision outlier or re-detection).
+                    base = std::array::from_fn(|d| sym(&mut rng, 2.0 * c.vmax[d]));
+                    noise = logu(&mut rng, 1e-6, 1e-2);
+                }
+                1 => {
+                    speed = std::array::from_fn(|d| sym(&mut rng, 0.5 * c.vmax[d]));
+                    noise = logu(&mut rng, 1e-6, 1e-2);
+                }
+                2 => {
+                    speed = [0.0; N];
+                    noise = 0.0;
+                }
+                _ => {
+                    // Stopped, with rounding-level jitter.
+                    speed = [0.0; N];
+                    noise = logu(&mut rng, 1e-17, 1e-9);
+                }
+            }
+        }
+        phase_left -= 1;
+        for d in 0..N {
+            base[d] += speed[d] * CYCLE;
+            c.pf[d] = base[d] + sym(&mut rng, noise * c.vmax[d]);
+            c.vf[d] = speed[d];
+        }
+        ours.set_target(&c.pf, &c.vf, &c.af);
+        let out = ours.update();
+        tally.cases += 1;
+        if !matches!(
+            out.status,
+            common::checker::Status::Working | common::checker::Status::Finished
+        ) {
+            return tally.fail(label(k, format!("status {:?}", out.status), &c));
+        }
+        if let Err(e) = check_cycle(&c, &c.a0, &out, CYCLE, &all) {
+            return tally.fail(label(k, e, &c));
+        }
+        if k % 10 == 0
+            && let Ok(rt) = ruckig.calculate(&c)
+        {
+            // Without a new calculation the OTG continues on its stored trajectory: compare
+            // the time that remains on it from this cycle's input state.
+            let remaining = if out.new_calculation {
+                out.duration
+            } else {
+                out.duration - (out.time - CYCLE)
+            };
+            if let Err(e) = compare(tally, remaining, rt.duration()) {
+                return tally.fail(label(k, e, &c));
+            }
+        }
+        if k % 100 == 0
+            && let Err(e) = check_trajectory(&c, &ours.output_trajectory(), CYCLE)
+        {
+            return tally.fail(label(k, e, &c));
+        }
+        ours.pass_to_input();
+        (c.p0, c.v0, c.a0) = (out.p, out.v, out.a);
+    }
+    // Freeze at rest: the OTG must arrive, within the duration computed at the freeze.
+    c.pf = base;
+    c.vf = [0.0; N];
+    ours.set_target(&c.pf, &c.vf, &c.af);
+    let mut bound = usize::MAX;
+    for k in 0.. {
+        let out = ours.update();
+        if k == 0 {
+            bound = (out.duration / CYCLE) as usize + 2;
+        }
+        if let Err(e) = check_cycle(&c, &c.a0, &out, CYCLE, &all) {
+            return tally.fail(label(EPISODE + k, e, &c));
+        }
+        if out.status == common::checker::Status::Finished {
+            let err = (0..N)
+                .map(|d| (out.p[d] - c.pf[d]).abs().max(out.v[d].abs()))
+                .fold(0.0, f64::max);
+            if err > 1e-8 {
+                tally.fail(label(
+                    EPISODE + k,
+                    format!("Finished {err:e} away from the frozen target"),
+                    &c,
+                ));
+            }
+            return;
+        }
+        if k > bound {
+            return tally.fail(label(
+                EPISODE + k,
+                "did not reach the frozen target".into(),
+                &c,
+            ));
+        }
+        ours.pass_to_input();
+        (c.p0, c.v0, c.a0) = (out.p, out.v, out.a);
+    }
+}
+
+#[test]
+fn family_tracking() {
+    let n = case_count("tracking", 60_000).div_ceil(EPISODE) as u64;
+    let start = std::time::Instant::now();
+    let mut tally = Tally::default();
+    for index in 0..n {
+        if only_case().is_some_and(|c| c != index) {
+            continue;
+        }
+        let dofs = [1, 3, 6, 7][index as usize % 4];
+        with_dofs!(dofs, episode(index, &mut tally));
+    }
+    header();
+    tally.report("tracking", start.elapsed().as_secs_f64());
+}
