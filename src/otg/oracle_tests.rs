@@ -144,7 +144,8 @@ fn compare<const N: usize>(kind: usize, seed: u64) -> (usize, usize, usize, Real
 /// Families: 0 rest to rest, 1 moving start, 2 moving target, 3 asymmetric limits,
 /// 4 velocity interface, 5 near-degenerate, 6 start outside the limits (brake).
 /// Families 0, 1, 3, 5 must match rsruckig exactly (no longer duration, no fallback); the
-/// others are allowed a small, documented share of longer durations or fallbacks.
+/// others are allowed at most 1 % of cases (over both DOF counts) with a longer duration or a
+/// fallback.
 #[test]
 fn durations_match_ruckig() {
     for kind in 0..7 {
@@ -205,11 +206,11 @@ fn timing() {
         let stats = |v: &mut Vec<Real>| {
             v.sort_by(|a, b| a.total_cmp(b));
             let mean = v.iter().sum::<Real>() / v.len() as Real;
-            (mean, v[v.len() * 99 / 100], v[v.len() - 1])
+            (v[v.len() / 2], v[v.len() * 99 / 100], v[v.len() - 1])
         };
         let (o, t) = (stats(&mut ours), stats(&mut theirs));
         eprintln!(
-            "{N} DOF: ours mean {:.2} p99 {:.2} max {:.2} us | rsruckig mean {:.2} p99 {:.2} max {:.2} us | ratio mean {:.2} p99 {:.2}",
+            "{N} DOF: ours median {:.2} p99 {:.2} max {:.2} us | rsruckig median {:.2} p99 {:.2} max {:.2} us | ratio median {:.2} p99 {:.2}",
             o.0,
             o.1,
             o.2,

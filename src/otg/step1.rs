@@ -352,6 +352,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     // Profiles whose acceleration turns without passing through zero.
     if pb.a0 != 0.0 || pb.af != 0.0 {
         turn_candidates(pb, false, &mut s);
+        turn_candidates(&pb.reversed(), true, &mut s);
     }
 
     if s.count == 0 {

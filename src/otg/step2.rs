@@ -45,6 +45,37 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
         (d + x * (t - tt) - dp, tt - t)
     };
 
+    // Fast path: between the time-optimal peak velocity (where f has the sign of vp) and zero
+    // (or the edge of the feasible set towards zero), where the cruise slows down.
+    if best_c.family == Family::Peak && best_c.vp != 0.0 {
+        let x1 = best_c.vp;
+        let (f1, h1) = f(x1);
+        let (f0, h0) = f(0.0);
+        let (x0, f0, ok) = if h0 <= 0.0 {
+            (0.0, f0, true)
+        } else if h1 <= 0.0 {
+            let xb = brent(|x| f(x).1, 0.0, x1, h0, h1);
+            let (fb, hb) = f(xb);
+            (xb, fb, hb <= 1e-12 * (1.0 + t))
+        } else {
+            (0.0, 0.0, false)
+        };
+        if ok && h1 <= 0.0 && f1 != 0.0 && f0 != 0.0 && (f1 < 0.0) != (f0 < 0.0) {
+            let x = brent(|x| f(x).0, x0, x1, f0, f1);
+            let (_, tt) = pb.eval(x);
+            let tc = (t - tt).max(0.0);
+            let c = Candidate {
+                family: Family::Peak,
+                vp: x,
+                tc,
+                duration: tt + tc,
+            };
+            if check(pb, &c) {
+                return Some(c);
+            }
+        }
+    }
+
     let mut bps = [0.0; 8];
     let nb = pb.breakpoints(&mut bps);
     let mut xs = [0.0; MAX_POINTS];
