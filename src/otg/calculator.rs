@@ -1,0 +1,371 @@
+//! The calculator: brake, step 1 for every DOF, synchronization, step 2, phase
+//! synchronization, checks and the fallback. Fixed-size, no heap.
+
+use super::brake::brake;
+use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
+use super::profile::Profile;
+use super::step1::{Candidate, PositionProblem, Step1, step1};
+use super::step2::step2;
+use super::trajectory::Trajectory;
+use super::transition::{Transition, transition};
+use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
+use crate::Real;
+
+/// Which documented fallback produced a trajectory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FallbackKind {
+    /// Step 2 found no profile of the synchronized duration for some DOF; that DOF follows
+    /// its own time-optimal profile (it arrives early, the others are synchronized).
+    Unsynchronized,
+    /// Step 1 found no valid profile for some DOF; that DOF brakes to rest at full jerk
+    /// (within its limits) and the trajectory is recomputed in the next cycle.
+    Brake,
+}
+
+/// Final-state tolerances of a profile (as the peer): position, velocity, acceleration.
+const TOL_P: Real = 1e-8;
+const TOL_V: Real = 1e-8;
+const TOL_A: Real = 1e-10;
+
+/// Per-DOF work of one calculation.
+#[derive(Clone, Copy, Debug, Default)]
+struct DofPlan {
+    /// Profile holding the brake segments (and, once built, the main part).
+    start: Profile,
+    problem: Option<PositionProblem>,
+    s1: Option<Step1>,
+    vel: Option<Transition>,
+    /// Velocity interface: durations where its patterns start to be feasible (without brake).
+    vel_starts: [Real; 4],
+    brake: Real,
+    t_min: Real,
+    sync: bool,
+}
+
+/// Appends half 1, the cruise and half 2 (reversed) of a family candidate.
+fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate) {
+    let (seg, n) = pb.segments(c);
+    for &(j, t) in &seg[..n] {
+        p.push(j, t);
+    }
+}
+
+fn push_transition(p: &mut Profile, tr: &Transition) {
+    for k in 0..3 {
+        p.push(tr.j[k], tr.t[k]);
+    }
+}
+
+/// Whether a built profile ends in the target state and respects the limits. Leading
+/// segments that start with the velocity still outside its limits (a brake that cannot avoid
+/// an overshoot with the given jerk) become part of the brake.
+fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) -> bool {
+    while pf.is_some()
+        && p.brake_count < p.count
+        && (p.v[p.brake_count] > lim.v_max || p.v[p.brake_count] < lim.v_min)
+    {
+        p.brake_count += 1;
+    }
+    let (pe, ve, ae) = p.end();
+    let pos_ok = pf.is_none_or(|pf| (pe - pf).abs() <= TOL_P);
+    pos_ok
+        && (ve - vf).abs() <= TOL_V
+        && (ae - af).abs() <= TOL_A
+        && if pf.is_some() {
+            p.within_limits(lim.v_min, lim.v_max, lim.a_min, lim.a_max)
+        } else {
+            // The velocity interface limits the acceleration only (as the peer).
+            p.within_limits(Real::NEG_INFINITY, Real::INFINITY, lim.a_min, lim.a_max)
+        }
+}
+
+/// Snaps the last state onto the target (removes rounding residue below the tolerances).
+fn snap(p: &mut Profile, pf: Option<Real>, vf: Real, af: Real) {
+    let k = p.count;
+    if let Some(pf) = pf {
+        p.p[k] = pf;
+    }
+    p.v[k] = vf;
+    p.a[k] = af;
+}
+
+/// A braking profile: from the start state to rest at full jerk (the fallback).
+fn brake_to_rest(p0: Real, v0: Real, a0: Real, lim: &Limits) -> Profile {
+    let mut p = Profile::start(p0, v0, a0);
+    let (b, v, a) = brake(v0, a0, lim, false);
+    for k in 0..b.count {
+        p.push(b.seg[k].0, b.seg[k].1);
+    }
+    p.brake_count = p.count;
+    let tr = transition(v, a, 0.0, 0.0, lim.a_max, lim.a_min, lim.j_max);
+    push_transition(&mut p, &tr);
+    p
+}
+
+/// The smallest duration `> after` among the synchronized DOFs' step-1 candidate durations
+/// and blocked-interval ends (each a duration at which that DOF surely has a profile).
+fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<Real> {
+    let mut best = Real::INFINITY;
+    let eps = 1e-12 * (1.0 + after.abs());
+    for d in plans.iter().filter(|d| d.sync) {
+        if d.vel.is_some() {
+            for &t0 in &d.vel_starts {
+                let t = t0 + d.brake;
+                if t > after + eps && t < best {
+                    best = t;
+                }
+            }
+        }
+        if let Some(s) = d.s1 {
+            for k in 0..s.count {
+                let t = s.candidates[k].duration + d.brake;
+                if t > after + eps && t < best {
+                    best = t;
+                }
+            }
+            for k in 0..s.blocked_count {
+                let t = s.blocked[k].1 + d.brake;
+                if t > after + eps && t < best {
+                    best = t;
+                }
+            }
+        }
+    }
+    best.is_finite().then_some(best)
+}
+
+/// The profile of DOF `i` with duration `t_i` (its own time-optimal one when `t_i` is its
+/// minimal duration); `None` if no valid profile was found.
+fn build_dof<const N: usize>(
+    inp: &OtgInput<N>,
+    i: usize,
+    d: &DofPlan,
+    t_i: Real,
+) -> Option<Profile> {
+    let lim = inp.limits(i);
+    let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
+    let own = t_i - d.t_min <= 1e-12 * (1.0 + t_i);
+    let mut prof = d.start;
+    if let (Some(pb), Some(s1)) = (d.problem, d.s1) {
+        let pf = Some(inp.target_position[i]);
+        let c = if own {
+            s1.candidates[s1.best]
+        } else {
+            step2(&pb, &s1, t_i - d.brake)?
+        };
+        push_candidate(&mut prof, &pb, &c);
+        if !valid(&mut prof, &lim, pf, vf, af) {
+            return None;
+        }
+        snap(&mut prof, pf, vf, af);
+    } else if let Some(tr) = d.vel {
+        let tr2 = if own {
+            tr
+        } else {
+            let (_, vb, ab) = d.start.end();
+            velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)?
+        };
+        push_transition(&mut prof, &tr2);
+        if !valid(&mut prof, &lim, None, vf, af) {
+            return None;
+        }
+        snap(&mut prof, None, vf, af);
+    } else {
+        return None;
+    }
+    Some(prof)
+}
+
+/// Computes the trajectory for a validated input. Returns the fallback used, if any.
+pub(crate) fn calculate<const N: usize>(
+    inp: &OtgInput<N>,
+    traj: &mut Trajectory<N>,
+) -> Option<FallbackKind> {
+    let position = inp.control_interface == ControlInterface::Position;
+    let mut fallback: Option<FallbackKind> = None;
+    let mut plans = [DofPlan::default(); N];
+
+    // Brake and step 1.
+    for i in 0..N {
+        let lim = inp.limits(i);
+        let (p0, v0, a0) = (
+            inp.current_position[i],
+            inp.current_velocity[i],
+            inp.current_acceleration[i],
+        );
+        let d = &mut plans[i];
+        d.start = Profile::start(p0, v0, a0);
+        if !inp.enabled[i] {
+            continue;
+        }
+        let (b, vb, ab) = brake(v0, a0, &lim, position);
+        for k in 0..b.count {
+            d.start.push(b.seg[k].0, b.seg[k].1);
+        }
+        d.start.brake_count = d.start.count;
+        d.brake = d.start.duration();
+        let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
+        if position {
+            let (pb_, _, _) = d.start.end();
+            let pb = PositionProblem {
+                v0: vb,
+                a0: ab,
+                vf,
+                af,
+                dp: inp.target_position[i] - pb_,
+                lim,
+            };
+            d.problem = Some(pb);
+            d.s1 = step1(&pb);
+            match d.s1 {
+                Some(s) => d.t_min = d.brake + s.t_min(),
+                None => fallback = Some(FallbackKind::Brake),
+            }
+        } else {
+            let tr = velocity_step1(vb, ab, vf, af, &lim);
+            d.t_min = d.brake + tr.duration;
+            d.vel = Some(tr);
+            d.vel_starts = velocity_candidates(vb, ab, vf, af, &lim);
+        }
+        d.sync = match inp.synchronization {
+            Synchronization::None => false,
+            Synchronization::TimeIfNecessary => vf != 0.0 || af != 0.0,
+            Synchronization::Time | Synchronization::Phase => true,
+        };
+    }
+
+    // The synchronized duration: the smallest duration ≥ every minimal duration for which
+    // every synchronized DOF has a profile. Tried in increasing order: the largest minimal
+    // duration, then the step-1 candidate durations and blocked-interval ends above it
+    // (at most `N · MAX_CANDIDATES` tries).
+    let mut lower = inp.minimum_duration.unwrap_or(0.0);
+    for d in plans.iter() {
+        lower = lower.max(d.t_min);
+    }
+    for i in 0..N {
+        traj.independent[i] = plans[i].t_min;
+    }
+    let own_t = |i: usize| match inp.minimum_duration {
+        Some(m) if m > plans[i].t_min => m,
+        _ => plans[i].t_min,
+    };
+    let mut t_sync = lower;
+    let mut synced = false;
+    let mut out = [Profile::default(); N];
+    for _ in 0..=N * super::step1::MAX_CANDIDATES {
+        let mut all = true;
+        for i in 0..N {
+            if !inp.enabled[i] || !plans[i].sync {
+                continue;
+            }
+            match build_dof(inp, i, &plans[i], t_sync) {
+                Some(p) => out[i] = p,
+                None => {
+                    all = false;
+                    break;
+                }
+            }
+        }
+        if all {
+            synced = true;
+            break;
+        }
+        match next_candidate(&plans, t_sync) {
+            Some(t) => t_sync = t,
+            None => break,
+        }
+    }
+    let mut duration: Real = 0.0;
+    for i in 0..N {
+        let d = &plans[i];
+        if !inp.enabled[i] {
+            out[i] = d.start;
+            continue;
+        }
+        let prof = if d.sync && synced {
+            Some(out[i])
+        } else if d.sync {
+            // Fallback: synchronized where possible at the lower bound, own profile otherwise.
+            build_dof(inp, i, d, lower).or_else(|| {
+                fallback.get_or_insert(FallbackKind::Unsynchronized);
+                build_dof(inp, i, d, d.t_min)
+            })
+        } else {
+            build_dof(inp, i, d, own_t(i))
+        };
+        out[i] = prof.unwrap_or_else(|| {
+            fallback = Some(FallbackKind::Brake);
+            let lim = inp.limits(i);
+            brake_to_rest(
+                inp.current_position[i],
+                inp.current_velocity[i],
+                inp.current_acceleration[i],
+                &lim,
+            )
+        });
+        duration = duration.max(out[i].duration());
+    }
+    traj.profiles = out;
+    traj.duration = duration;
+
+    if inp.synchronization == Synchronization::Phase && position && fallback.is_none() {
+        phase(inp, &plans, traj);
+    }
+    fallback
+}
+
+/// Phase synchronization: when start, target and all velocities and accelerations are
+/// collinear (and no DOF brakes), every DOF follows the limiting DOF's profile scaled by its
+/// share of the displacement, i.e. a straight line. Kept only if every scaled profile respects
+/// its own limits; otherwise the time-synchronized trajectory stays.
+fn phase<const N: usize>(inp: &OtgInput<N>, plans: &[DofPlan; N], traj: &mut Trajectory<N>) {
+    // Reference: the enabled DOF with the largest independent duration.
+    let mut r = usize::MAX;
+    for i in 0..N {
+        if !inp.enabled[i] || plans[i].brake > 0.0 {
+            return;
+        }
+        if r == usize::MAX || plans[i].t_min > plans[r].t_min {
+            r = i;
+        }
+    }
+    if r == usize::MAX {
+        return;
+    }
+    let dr = inp.target_position[r] - inp.current_position[r];
+    if dr == 0.0 {
+        return;
+    }
+    let refp = traj.profiles[r];
+    let mut out = traj.profiles;
+    for i in 0..N {
+        if i == r {
+            continue;
+        }
+        let k = (inp.target_position[i] - inp.current_position[i]) / dr;
+        let same = |x: Real, xr: Real| (x - k * xr).abs() <= 1e-12 * (1.0 + x.abs());
+        if !(same(inp.current_velocity[i], inp.current_velocity[r])
+            && same(inp.current_acceleration[i], inp.current_acceleration[r])
+            && same(inp.target_velocity[i], inp.target_velocity[r])
+            && same(inp.target_acceleration[i], inp.target_acceleration[r]))
+        {
+            return;
+        }
+        let mut p = Profile::start(
+            inp.current_position[i],
+            inp.current_velocity[i],
+            inp.current_acceleration[i],
+        );
+        for s in 0..refp.count {
+            p.push(k * refp.j[s], refp.t[s + 1] - refp.t[s]);
+        }
+        let lim = inp.limits(i);
+        let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
+        if !valid(&mut p, &lim, Some(inp.target_position[i]), vf, af) {
+            return;
+        }
+        snap(&mut p, Some(inp.target_position[i]), vf, af);
+        out[i] = p;
+    }
+    traj.profiles = out;
+}
