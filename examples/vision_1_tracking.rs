@@ -1,7 +1,10 @@
 //! Timing and accuracy of the ball tracker on the synthetic rig: a ball on a Lissajous path
 //! 1–2 m from the cameras for 10 s at 60 Hz (tracking: search window), and 120 cold frames
 //! (whole-image search). Prints the tracker's own per-pair compute time (mean, median, p99,
-//! worst: criterion reports typical times only) and the position error.
+//! worst: criterion reports typical times only), the CPU time the tracking thread actually
+//! got per pair (Linux `/proc/thread-self/schedstat`; OpenCV is limited to this one thread
+//! so that the figure is the whole cost, and it does not count time spent waiting for a
+//! core on a loaded machine), and the position error.
 //!
 //! Run: `cargo run --release --example vision_1_tracking`.
 
@@ -11,7 +14,14 @@ use otg_servo::vision::{
     StereoSource, SyntheticRig, TrackerConfig, Verdict,
 };
 
+/// CPU time this thread has run so far [ns], if the kernel reports it.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
 fn main() -> anyhow::Result<()> {
+    opencv::core::set_num_threads(1)?;
     let params = SceneParams {
         noise_std: 8.0,
         seed: 17,
@@ -27,12 +37,13 @@ fn main() -> anyhow::Result<()> {
     let centre = rig.rig().left.base_from_camera * Point3::new(0.1, 0.0, 1.5);
 
     println!(
-        "| mode | pairs | valid | RMS error [mm] | mean [µs] | median [µs] | p99 [µs] | worst [µs] |"
+        "| mode | pairs | valid | RMS error [mm] | wall mean [µs] | median [µs] | p99 [µs] | worst [µs] | CPU mean [µs] |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for cold in [false, true] {
         let n = if cold { 120 } else { 600 };
         let (mut times, mut sq, mut valid) = (Vec::with_capacity(n), 0.0, 0);
+        let mut cpu_ns = 0_u64;
         tracker.reset();
         for k in 0..n {
             let t = rig.next_capture_time();
@@ -47,7 +58,11 @@ fn main() -> anyhow::Result<()> {
             if cold {
                 tracker.reset();
             }
+            let before = thread_cpu_ns();
             let out = tracker.track(&frame)?;
+            if let (Some(a), Some(b)) = (before, thread_cpu_ns()) {
+                cpu_ns += b.saturating_sub(a);
+            }
             if k > 0 || cold {
                 times.push(out.compute_time_us);
             }
@@ -59,7 +74,7 @@ fn main() -> anyhow::Result<()> {
         times.sort_by(f64::total_cmp);
         let pct = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
         println!(
-            "| {} | {n} | {valid} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} |",
+            "| {} | {n} | {valid} | {:.1} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |",
             if cold {
                 "cold (whole image)"
             } else {
@@ -69,7 +84,8 @@ fn main() -> anyhow::Result<()> {
             times.iter().sum::<f64>() / times.len() as f64,
             pct(0.5),
             pct(0.99),
-            pct(1.0)
+            pct(1.0),
+            cpu_ns as f64 / n as f64 / 1e3
         );
     }
     Ok(())

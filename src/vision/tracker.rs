@@ -2,7 +2,7 @@
 //! frame, validity gates and the velocity estimate.
 //!
 //! Per image, inside a search window around the ball's last image position (with no fix
-//! younger than `max_gap`: around the largest candidate found on a 4× downscaled copy of the
+//! younger than `max_gap`: around the largest candidate found on a 4× subsampled copy of the
 //! whole image; the whole image when that finds nothing or the blob touches the window edge):
 //! 3×3 Gaussian blur; BGR → HSV; saturation/value mask; hue-histogram backprojection; threshold; AND with the
 //! mask; erosion; connected components; moments of the largest one → area, centroid, spread.
@@ -753,7 +753,7 @@ impl BallTracker {
         }))
     }
 
-    /// Locates the largest candidate blob on a 4× downscaled copy of the whole image: the
+    /// Locates the largest candidate blob on a 4× subsampled copy of the whole image: the
     /// cold-start search, which then runs the full pipeline in a window around it. Returns the
     /// centre and the radius estimate, full-resolution pixels.
     fn locate_coarse(
@@ -763,7 +763,7 @@ impl BallTracker {
     ) -> Result<Option<([Real; 2], Real)>, VisionError> {
         let c = &mut self.coarse[index];
         let size = core::Size::new(image.cols() / COARSE, image.rows() / COARSE);
-        imgproc::resize(image, &mut c.small, size, 0.0, 0.0, imgproc::INTER_AREA)?;
+        imgproc::resize(image, &mut c.small, size, 0.0, 0.0, imgproc::INTER_NEAREST)?;
         let src = std::mem::take(&mut c.small);
         let result = segment_into(
             c,
