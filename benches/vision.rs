@@ -86,10 +86,13 @@ fn bench(c: &mut Criterion) {
             .segment(Camera::Right, &frames[3].right)
             .expect("right")
             .centroid;
-        g.bench_function(
-            "triangulation, nalgebra DLT (cross-check of triangulatePoints)",
-            |b| b.iter(|| black_box(cams.triangulate_dlt(black_box(pl), black_box(pr)))),
-        );
+        let ideal = [pl, pr];
+        g.bench_function("triangulation, OpenCV triangulatePoints (per point)", |b| {
+            b.iter(|| black_box(tracker.triangulate(black_box(ideal)).expect("triangulate")))
+        });
+        g.bench_function("triangulation, nalgebra DLT (peer, per point)", |b| {
+            b.iter(|| black_box(cams.triangulate_dlt(black_box(pl), black_box(pr))))
+        });
         let mut frame = StereoFrame::default();
         g.bench_function("synthetic rig, render a stereo pair", |b| {
             b.iter(|| {
