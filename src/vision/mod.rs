@@ -10,7 +10,7 @@
 //! | [`measurement`](TargetMeasurement) | the hand-off type to the supervisor | no |
 //! | `camera` | pinhole + distortion cameras posed in the base frame, `P = K [R\|t]` | no |
 //! | `calibration` | camera-to-base transform from point pairs (SVD), with residual | no |
-//! | `velocity` | low-pass filtered difference and its noise figure | no |
+//! | `velocity` | low-pass filtered difference or constant-velocity Kalman filter, noise figures | no |
 //! | `handoff` | non-blocking hand-off to the 1 kHz loop; deterministic delay line | no |
 //! | `rig_file` | the stereo calibration file (OpenCV FileStorage YAML/XML) | yes |
 //! | `model` | the hue-histogram colour model (learn, save, load) | yes |
@@ -58,7 +58,7 @@ pub use camera::{Intrinsics, PinholeCamera, StereoRig, StereoRigSpec};
 pub use error::{CalibrationError, Camera, VisionError};
 pub use handoff::{DelayLine, DelayLineFull, MailboxReader, MailboxWriter, mailbox};
 pub use measurement::{MeasurementQuality, TargetMeasurement};
-pub use velocity::LowPassVelocity;
+pub use velocity::{KalmanVelocity, LowPassVelocity, VelocityEstimator};
 
 #[cfg(feature = "camera")]
 pub use camera_source::VideoCaptureSource;

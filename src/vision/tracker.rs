@@ -36,7 +36,7 @@ use crate::vision::error::{Camera, VisionError};
 use crate::vision::measurement::{MeasurementQuality, TargetMeasurement};
 use crate::vision::model::ColorModel;
 use crate::vision::source::StereoFrame;
-use crate::vision::velocity::LowPassVelocity;
+use crate::vision::velocity::{VelocityEstimator, VelocityFilter};
 
 /// Tracker parameters. Defaults were tuned on the synthetic rig (`StereoRig::example`, noise
 /// σ ≤ 12 grey levels) and are documented with the gate they drive.
@@ -89,8 +89,9 @@ pub struct TrackerConfig {
     /// Longest gap after which the last fix is forgotten (full-image search, velocity filter
     /// restart, no jump gate) [s]. Default 0.1.
     pub max_gap: Real,
-    /// Velocity low-pass factor α (see [`LowPassVelocity`]). Default 0.85.
-    pub velocity_alpha: Real,
+    /// Velocity estimator. Default: the paper's low-pass filtered difference, α = 0.85 (see
+    /// [`LowPassVelocity`](crate::vision::LowPassVelocity)).
+    pub velocity: VelocityEstimator,
 }
 
 impl Default for TrackerConfig {
@@ -116,7 +117,7 @@ impl Default for TrackerConfig {
             window_radii: 5.0,
             window_margin: 24.0,
             max_gap: 0.1,
-            velocity_alpha: 0.85,
+            velocity: VelocityEstimator::default(),
         }
     }
 }
@@ -348,7 +349,7 @@ pub struct BallTracker {
     points: [Mat; 2],
     homogeneous: Mat,
     last: Option<Fix>,
-    velocity: LowPassVelocity,
+    velocity: VelocityFilter,
 }
 
 fn check_image(image: &Mat, camera: Camera, rig: &StereoRig) -> Result<(), VisionError> {
@@ -415,7 +416,7 @@ impl BallTracker {
             ],
             homogeneous: Mat::new_rows_cols_with_default(4, 1, core::CV_64F, Scalar::all(0.0))?,
             last: None,
-            velocity: LowPassVelocity::new(config.velocity_alpha, config.max_gap),
+            velocity: VelocityFilter::new(config.velocity, config.max_gap),
         })
     }
 
@@ -950,12 +951,32 @@ fn validate_config(c: &TrackerConfig) -> Result<(), VisionError> {
             reason: "must be an odd number ≥ 1",
         });
     }
-    if !(c.velocity_alpha >= 0.0 && c.velocity_alpha < 1.0) {
-        return Err(VisionError::InvalidParameter {
-            field: "velocity_alpha",
-            value: c.velocity_alpha,
-            reason: "must be in [0, 1)",
-        });
+    match c.velocity {
+        VelocityEstimator::LowPass { alpha } if !(0.0..1.0).contains(&alpha) => {
+            return Err(VisionError::InvalidParameter {
+                field: "velocity alpha",
+                value: alpha,
+                reason: "must be in [0, 1)",
+            });
+        }
+        VelocityEstimator::Kalman {
+            acceleration_noise,
+            position_noise,
+        } => {
+            for (field, value) in [
+                ("velocity acceleration_noise", acceleration_noise),
+                ("velocity position_noise", position_noise),
+            ] {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(VisionError::InvalidParameter {
+                        field,
+                        value,
+                        reason: "must be positive and finite",
+                    });
+                }
+            }
+        }
+        VelocityEstimator::LowPass { .. } => {}
     }
     if (0..3).any(|k| !(c.workspace_min[k] < c.workspace_max[k])) {
         return Err(VisionError::InvalidParameter {

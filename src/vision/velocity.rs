@@ -14,6 +14,12 @@
 //! the start-up transient (time constant `T / (1 − α)`) has decayed; a change of velocity is
 //! followed with the lag `α T / (1 − α)`. Default `α = 0.85`: at 60 Hz, σ_v ≈ 9.2 · σ_p [1/s]
 //! and a lag of 94 ms.
+//!
+//! The alternative, [`KalmanVelocity`], is a constant-velocity Kalman filter per axis (state
+//! position and velocity, white-acceleration process noise of spectral density `q`, position
+//! measurement noise `σ_p`); its noise figure is the steady-state velocity standard deviation
+//! `√P_vv` of the Riccati recursion ([`KalmanVelocity::noise_std`]), which for a matched
+//! filter is what the estimate's error has. Pick it with [`VelocityEstimator`].
 
 use nalgebra::Vector3;
 
@@ -108,6 +114,174 @@ impl LowPassVelocity {
     }
 }
 
+/// Which velocity estimator the tracker runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VelocityEstimator {
+    /// The paper's low-pass filtered difference ([`LowPassVelocity`]).
+    LowPass {
+        /// smoothing factor α ∈ [0, 1) [-]
+        alpha: Real,
+    },
+    /// A constant-velocity Kalman filter per axis ([`KalmanVelocity`]).
+    Kalman {
+        /// white-acceleration spectral density q [m²/s³]
+        acceleration_noise: Real,
+        /// position measurement noise σ_p [m]
+        position_noise: Real,
+    },
+}
+
+impl Default for VelocityEstimator {
+    fn default() -> Self {
+        VelocityEstimator::LowPass { alpha: 0.85 }
+    }
+}
+
+/// Constant-velocity Kalman filter, one per base axis (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KalmanVelocity {
+    q: Real,
+    r: Real,
+    max_gap: Real,
+    last_time: Option<Real>,
+    /// per axis: position, velocity
+    x: [[Real; 2]; 3],
+    /// per axis: covariance [[pp, pv], [pv, vv]]
+    p: [[Real; 3]; 3],
+}
+
+impl KalmanVelocity {
+    /// A filter with process noise `acceleration_noise` q [m²/s³] and measurement noise
+    /// `position_noise` σ_p [m], restarting after gaps longer than `max_gap` [s].
+    /// Non-positive or non-finite values are replaced by q = 1, σ_p = 5 mm, gap 1 s.
+    pub fn new(acceleration_noise: Real, position_noise: Real, max_gap: Real) -> Self {
+        let ok = |v: Real| v.is_finite() && v > 0.0;
+        Self {
+            q: if ok(acceleration_noise) {
+                acceleration_noise
+            } else {
+                1.0
+            },
+            r: if ok(position_noise) {
+                position_noise * position_noise
+            } else {
+                2.5e-5
+            },
+            max_gap: if ok(max_gap) { max_gap } else { 1.0 },
+            last_time: None,
+            x: [[0.0; 2]; 3],
+            p: [[0.0; 3]; 3],
+        }
+    }
+
+    /// Steady-state velocity standard deviation per axis [m/s] for period `period` [s]
+    /// (the Riccati recursion iterated to convergence).
+    pub fn noise_std(acceleration_noise: Real, position_noise: Real, period: Real) -> Real {
+        let mut f = Self::new(acceleration_noise, position_noise, 10.0 * period);
+        let mut t = 0.0;
+        f.update(t, Vector3::zeros());
+        let mut vv = Real::INFINITY;
+        for _ in 0..10_000 {
+            t += period;
+            f.update(t, Vector3::zeros());
+            let next = f.p[0][2];
+            if (next - vv).abs() <= 1e-15 * next.abs() {
+                break;
+            }
+            vv = next;
+        }
+        f.p[0][2].sqrt()
+    }
+
+    /// Feeds a valid position `p` [m] measured at `t` [s]; returns the velocity estimate
+    /// [m/s]. The first sample (or after a gap) starts the filter at zero velocity with a
+    /// velocity variance of (10 m/s)². Does not allocate.
+    pub fn update(&mut self, t: Real, p: Vector3<Real>) -> Vector3<Real> {
+        match self.last_time {
+            Some(t0) if t > t0 && t - t0 <= self.max_gap => {
+                let dt = t - t0;
+                for k in 0..3 {
+                    let [pos, vel] = self.x[k];
+                    let [pp, pv, vv] = self.p[k];
+                    // Predict.
+                    let (pos, vel) = (pos + vel * dt, vel);
+                    let q = self.q;
+                    let pp = pp + 2.0 * dt * pv + dt * dt * vv + q * dt.powi(3) / 3.0;
+                    let pv = pv + dt * vv + q * dt * dt / 2.0;
+                    let vv = vv + q * dt;
+                    // Update with the position measurement.
+                    let s = pp + self.r;
+                    let (kp, kv) = (pp / s, pv / s);
+                    let innovation = p[k] - pos;
+                    self.x[k] = [pos + kp * innovation, vel + kv * innovation];
+                    self.p[k] = [(1.0 - kp) * pp, (1.0 - kp) * pv, vv - kv * pv];
+                }
+            }
+            _ => {
+                for k in 0..3 {
+                    self.x[k] = [p[k], 0.0];
+                    self.p[k] = [self.r, 0.0, 100.0];
+                }
+            }
+        }
+        self.last_time = Some(t);
+        self.velocity()
+    }
+
+    /// The current estimate [m/s].
+    pub fn velocity(&self) -> Vector3<Real> {
+        Vector3::new(self.x[0][1], self.x[1][1], self.x[2][1])
+    }
+
+    /// Forgets all samples.
+    pub fn reset(&mut self) {
+        self.last_time = None;
+        self.x = [[0.0; 2]; 3];
+        self.p = [[0.0; 3]; 3];
+    }
+}
+
+/// The tracker's estimator, built from a [`VelocityEstimator`].
+#[cfg(feature = "vision")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum VelocityFilter {
+    LowPass(LowPassVelocity),
+    Kalman(KalmanVelocity),
+}
+
+#[cfg(feature = "vision")]
+impl VelocityFilter {
+    pub(crate) fn new(estimator: VelocityEstimator, max_gap: Real) -> Self {
+        match estimator {
+            VelocityEstimator::LowPass { alpha } => {
+                Self::LowPass(LowPassVelocity::new(alpha, max_gap))
+            }
+            VelocityEstimator::Kalman {
+                acceleration_noise,
+                position_noise,
+            } => Self::Kalman(KalmanVelocity::new(
+                acceleration_noise,
+                position_noise,
+                max_gap,
+            )),
+        }
+    }
+
+    pub(crate) fn update(&mut self, t: Real, p: Vector3<Real>) -> Vector3<Real> {
+        match self {
+            Self::LowPass(f) => f.update(t, p),
+            Self::Kalman(f) => f.update(t, p),
+        }
+    }
+
+    pub(crate) fn reset(&mut self) {
+        match self {
+            Self::LowPass(f) => f.reset(),
+            Self::Kalman(f) => f.reset(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,6 +296,44 @@ mod tests {
             est = f.update(t, v * t);
         }
         assert!((est - v).norm() < 1e-12, "{est:?}");
+    }
+
+    #[test]
+    fn kalman_is_exact_on_noise_free_uniform_motion_and_matches_its_noise_figure() {
+        let v = Vector3::new(0.3, -0.2, 0.1);
+        let mut f = KalmanVelocity::new(0.5, 0.003, 0.1);
+        let mut est = Vector3::zeros();
+        for k in 0..400 {
+            let t = k as Real / 60.0;
+            est = f.update(t, v * t);
+        }
+        assert!((est - v).norm() < 1e-6, "{est:?}");
+        // White position noise of the design σ_p: the error matches √P_vv.
+        let mut state: u64 = 99;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as Real + 0.5) / (1u64 << 53) as Real
+        };
+        let (q, sigma, period) = (0.5, 0.003, 1.0 / 60.0);
+        let mut f = KalmanVelocity::new(q, sigma, 1.0);
+        let (mut sum_sq, mut count) = (0.0, 0);
+        for k in 0..20000 {
+            let n = (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos();
+            let vel = f.update(k as Real * period, Vector3::new(sigma * n, 0.0, 0.0));
+            if k > 500 {
+                sum_sq += vel.x * vel.x;
+                count += 1;
+            }
+        }
+        let measured = (sum_sq / count as Real).sqrt();
+        let predicted = KalmanVelocity::noise_std(q, sigma, period);
+        // A static target is the q → 0 limit of the model: the error is at most the figure.
+        assert!(
+            measured <= 1.05 * predicted && measured > 0.3 * predicted,
+            "{measured} vs {predicted}"
+        );
     }
 
     #[test]
