@@ -1,7 +1,8 @@
 //! The ball tracker: colour segmentation per image, stereo triangulation into the robot base
 //! frame, validity gates and the velocity estimate.
 //!
-//! Per image, inside a search window around the ball's last image position (with no fix
+//! Per image, inside a search window around the ball's predicted image position (the last
+//! fix moved on with its velocity and projected; with no fix
 //! younger than `max_gap`: around the largest candidate found on a 4× subsampled copy of the
 //! whole image; the whole image when that finds nothing or the blob touches the window edge):
 //! 3×3 Gaussian blur; BGR → HSV; saturation/value mask; hue-histogram backprojection; threshold; AND with the
@@ -545,7 +546,7 @@ impl BallTracker {
             let full = Rect::new(0, 0, image.cols(), image.rows());
             let window = match fix {
                 Some(f) => window_around(
-                    f.pixels[i],
+                    self.predicted_pixel(&f, i, frame.capture_time),
                     cfg.window_radii * f.radii[i] + cfg.window_margin,
                     full,
                 ),
@@ -752,6 +753,18 @@ impl BallTracker {
             touches_window,
             touches_image,
         }))
+    }
+
+    /// Where the ball should appear in image `index` at `t`: the last fix moved on with its
+    /// velocity estimate, projected (the last measured pixel if that projection fails).
+    fn predicted_pixel(&self, fix: &Fix, index: usize, t: Real) -> [Real; 2] {
+        let cam = if index == 0 {
+            &self.rig.left
+        } else {
+            &self.rig.right
+        };
+        let predicted = fix.position + fix.velocity * (t - fix.time);
+        cam.project(&predicted).unwrap_or(fix.pixels[index])
     }
 
     /// Locates the largest candidate blob on a 4× subsampled copy of the whole image: the
