@@ -1,8 +1,9 @@
 //! The ball tracker: colour segmentation per image, stereo triangulation into the robot base
 //! frame, validity gates and the velocity estimate.
 //!
-//! Per image, inside a search window around the ball's last image position (with no fix
-//! younger than `max_gap`: around the largest candidate found on a 4× downscaled copy of the
+//! Per image, inside a search window around the ball's predicted image position (the last
+//! fix moved on with its velocity and projected; with no fix
+//! younger than `max_gap`: around the largest candidate found on a 4× subsampled copy of the
 //! whole image; the whole image when that finds nothing or the blob touches the window edge):
 //! 3×3 Gaussian blur; BGR → HSV; saturation/value mask; hue-histogram backprojection; threshold; AND with the
 //! mask; erosion; connected components; moments of the largest one → area, centroid, spread.
@@ -36,7 +37,7 @@ use crate::vision::error::{Camera, VisionError};
 use crate::vision::measurement::{MeasurementQuality, TargetMeasurement};
 use crate::vision::model::ColorModel;
 use crate::vision::source::StereoFrame;
-use crate::vision::velocity::LowPassVelocity;
+use crate::vision::velocity::{VelocityEstimator, VelocityFilter};
 
 /// Tracker parameters. Defaults were tuned on the synthetic rig (`StereoRig::example`, noise
 /// σ ≤ 12 grey levels) and are documented with the gate they drive.
@@ -89,8 +90,9 @@ pub struct TrackerConfig {
     /// Longest gap after which the last fix is forgotten (full-image search, velocity filter
     /// restart, no jump gate) [s]. Default 0.1.
     pub max_gap: Real,
-    /// Velocity low-pass factor α (see [`LowPassVelocity`]). Default 0.85.
-    pub velocity_alpha: Real,
+    /// Velocity estimator. Default: the paper's low-pass filtered difference, α = 0.85 (see
+    /// [`LowPassVelocity`](crate::vision::LowPassVelocity)).
+    pub velocity: VelocityEstimator,
 }
 
 impl Default for TrackerConfig {
@@ -116,7 +118,7 @@ impl Default for TrackerConfig {
             window_radii: 5.0,
             window_margin: 24.0,
             max_gap: 0.1,
-            velocity_alpha: 0.85,
+            velocity: VelocityEstimator::default(),
         }
     }
 }
@@ -348,7 +350,7 @@ pub struct BallTracker {
     points: [Mat; 2],
     homogeneous: Mat,
     last: Option<Fix>,
-    velocity: LowPassVelocity,
+    velocity: VelocityFilter,
 }
 
 fn check_image(image: &Mat, camera: Camera, rig: &StereoRig) -> Result<(), VisionError> {
@@ -415,7 +417,7 @@ impl BallTracker {
             ],
             homogeneous: Mat::new_rows_cols_with_default(4, 1, core::CV_64F, Scalar::all(0.0))?,
             last: None,
-            velocity: LowPassVelocity::new(config.velocity_alpha, config.max_gap),
+            velocity: VelocityFilter::new(config.velocity, config.max_gap),
         })
     }
 
@@ -544,7 +546,7 @@ impl BallTracker {
             let full = Rect::new(0, 0, image.cols(), image.rows());
             let window = match fix {
                 Some(f) => window_around(
-                    f.pixels[i],
+                    self.predicted_pixel(&f, i, frame.capture_time),
                     cfg.window_radii * f.radii[i] + cfg.window_margin,
                     full,
                 ),
@@ -753,7 +755,19 @@ impl BallTracker {
         }))
     }
 
-    /// Locates the largest candidate blob on a 4× downscaled copy of the whole image: the
+    /// Where the ball should appear in image `index` at `t`: the last fix moved on with its
+    /// velocity estimate, projected (the last measured pixel if that projection fails).
+    fn predicted_pixel(&self, fix: &Fix, index: usize, t: Real) -> [Real; 2] {
+        let cam = if index == 0 {
+            &self.rig.left
+        } else {
+            &self.rig.right
+        };
+        let predicted = fix.position + fix.velocity * (t - fix.time);
+        cam.project(&predicted).unwrap_or(fix.pixels[index])
+    }
+
+    /// Locates the largest candidate blob on a 4× subsampled copy of the whole image: the
     /// cold-start search, which then runs the full pipeline in a window around it. Returns the
     /// centre and the radius estimate, full-resolution pixels.
     fn locate_coarse(
@@ -763,7 +777,7 @@ impl BallTracker {
     ) -> Result<Option<([Real; 2], Real)>, VisionError> {
         let c = &mut self.coarse[index];
         let size = core::Size::new(image.cols() / COARSE, image.rows() / COARSE);
-        imgproc::resize(image, &mut c.small, size, 0.0, 0.0, imgproc::INTER_AREA)?;
+        imgproc::resize(image, &mut c.small, size, 0.0, 0.0, imgproc::INTER_NEAREST)?;
         let src = std::mem::take(&mut c.small);
         let result = segment_into(
             c,
@@ -950,12 +964,32 @@ fn validate_config(c: &TrackerConfig) -> Result<(), VisionError> {
             reason: "must be an odd number ≥ 1",
         });
     }
-    if !(c.velocity_alpha >= 0.0 && c.velocity_alpha < 1.0) {
-        return Err(VisionError::InvalidParameter {
-            field: "velocity_alpha",
-            value: c.velocity_alpha,
-            reason: "must be in [0, 1)",
-        });
+    match c.velocity {
+        VelocityEstimator::LowPass { alpha } if !(0.0..1.0).contains(&alpha) => {
+            return Err(VisionError::InvalidParameter {
+                field: "velocity alpha",
+                value: alpha,
+                reason: "must be in [0, 1)",
+            });
+        }
+        VelocityEstimator::Kalman {
+            acceleration_noise,
+            position_noise,
+        } => {
+            for (field, value) in [
+                ("velocity acceleration_noise", acceleration_noise),
+                ("velocity position_noise", position_noise),
+            ] {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(VisionError::InvalidParameter {
+                        field,
+                        value,
+                        reason: "must be positive and finite",
+                    });
+                }
+            }
+        }
+        VelocityEstimator::LowPass { .. } => {}
     }
     if (0..3).any(|k| !(c.workspace_min[k] < c.workspace_max[k])) {
         return Err(VisionError::InvalidParameter {
