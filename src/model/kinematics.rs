@@ -3,7 +3,9 @@
 use super::data::Data;
 use super::error::DynamicsError;
 use super::spatial::{Force, Motion, Transform, axis_angle};
-use super::tree::{Body, JointKind, Model};
+use nalgebra::Matrix3;
+
+use super::tree::{AxisShape, Body, JointKind, Model};
 use crate::math::Real;
 
 /// Checks that `x` has length `n`.
@@ -33,13 +35,39 @@ pub(crate) fn check_q(model: &Model, data: &Data, q: &[Real]) -> Result<(), Dyna
     check_len("q", q, model.nv())
 }
 
+/// Rotation of the joint by `q` about its axis, using the axis structure.
+#[inline]
+fn joint_rotation(b: &Body, q: Real) -> Matrix3<Real> {
+    let plane = |positive: bool| {
+        let (s, c) = q.sin_cos();
+        (if positive { s } else { -s }, c)
+    };
+    match b.shape.axis {
+        AxisShape::X(pos) => {
+            let (s, c) = plane(pos);
+            Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+        }
+        AxisShape::Y(pos) => {
+            let (s, c) = plane(pos);
+            Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+        }
+        AxisShape::Z(pos) => {
+            let (s, c) = plane(pos);
+            Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+        }
+        AxisShape::General => axis_angle(&b.joint.axis, q),
+    }
+}
+
 /// Parent body → body transform at joint position `q`.
 #[inline]
 pub(crate) fn joint_transform(b: &Body, q: Real) -> Transform {
     let p = &b.joint.placement;
     match b.joint.kind {
         JointKind::Revolute | JointKind::Continuous => {
-            Transform::new(p.rotation * axis_angle(&b.joint.axis, q), p.translation)
+            let r = joint_rotation(b, q);
+            let rotation = if b.shape.unrotated { r } else { p.rotation * r };
+            Transform::new(rotation, p.translation)
         }
         JointKind::Prismatic => {
             Transform::new(p.rotation, p.translation + p.rotation * (b.joint.axis * q))

@@ -67,6 +67,48 @@ pub struct Body {
     pub link: String,
     /// Spatial inertia of all links merged into this body, expressed in the body (joint) frame.
     pub inertia: Inertia,
+    /// Structure the hot loops exploit (axis along a frame axis, unrotated joint placement).
+    pub(crate) shape: JointShape,
+}
+
+/// The joint axis when it is ± a coordinate axis (then the joint rotation is a plane rotation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum AxisShape {
+    /// ± x, with the sign.
+    X(bool),
+    /// ± y.
+    Y(bool),
+    /// ± z.
+    Z(bool),
+    /// Any other unit axis.
+    General,
+}
+
+/// Precomputed structure of a joint, used to skip multiplications in the hot loops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct JointShape {
+    pub(crate) axis: AxisShape,
+    /// The joint placement's rotation is exactly the identity.
+    pub(crate) unrotated: bool,
+}
+
+impl JointShape {
+    pub(crate) fn of(joint: &Joint) -> JointShape {
+        let a = joint.axis;
+        let axis = if a.y == 0.0 && a.z == 0.0 && a.x.abs() == 1.0 {
+            AxisShape::X(a.x > 0.0)
+        } else if a.x == 0.0 && a.z == 0.0 && a.y.abs() == 1.0 {
+            AxisShape::Y(a.y > 0.0)
+        } else if a.x == 0.0 && a.y == 0.0 && a.z.abs() == 1.0 {
+            AxisShape::Z(a.z > 0.0)
+        } else {
+            AxisShape::General
+        };
+        JointShape {
+            axis,
+            unrotated: joint.placement.rotation == Matrix3::identity(),
+        }
+    }
 }
 
 /// What a frame stands for.

@@ -8,8 +8,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::error::LoadError;
 use super::spatial::{Inertia, Transform, rpy_to_matrix};
 use super::tree::{
-    Body, CollisionShape, Frame, FrameId, FrameKind, Geometry, Joint, JointKind, JointLimits, Link,
-    LinkInertial, Model, STANDARD_GRAVITY,
+    Body, CollisionShape, Frame, FrameId, FrameKind, Geometry, Joint, JointKind, JointLimits,
+    JointShape, Link, LinkInertial, Model, STANDARD_GRAVITY,
 };
 use crate::math::Real;
 
@@ -362,17 +362,20 @@ fn build(robot: &urdf_rs::Robot) -> Result<Model, LoadError> {
                     });
                 }
                 let index = bodies.len();
+                let joint = Joint {
+                    name: j.name.clone(),
+                    kind,
+                    axis: axis / n,
+                    placement,
+                    limits: limits(j, kind)?,
+                };
+                let shape = JointShape::of(&joint);
                 bodies.push(Body {
                     parent: parent.body,
-                    joint: Joint {
-                        name: j.name.clone(),
-                        kind,
-                        axis: axis / n,
-                        placement,
-                        limits: limits(j, kind)?,
-                    },
+                    joint,
                     link: robot.links[c].name.clone(),
                     inertia: Inertia::zero(),
+                    shape,
                 });
                 attach[c] = Some(Attach {
                     body: Some(index),
