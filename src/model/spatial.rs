@@ -146,9 +146,14 @@ impl Transform {
         let r = &self.rotation;
         let p = &self.translation;
         let rh = r * y.h;
-        let sp = skew(p);
-        let srh = skew(&rh);
-        let io = r * y.inertia_origin * r.transpose() - srh * sp - sp * srh - sp * sp * y.mass;
+        // −[Rh][p] − [p][Rh] − m[p]², with [a][b] = b aᵀ − (a·b) 1 (outer products, no 3×3 products).
+        let pr = p * rh.transpose();
+        let pp = p * p.transpose();
+        let diag = 2.0 * p.dot(&rh) + y.mass * p.norm_squared();
+        let mut io = r * y.inertia_origin * r.transpose() - pr - pr.transpose() - pp * y.mass;
+        io[(0, 0)] += diag;
+        io[(1, 1)] += diag;
+        io[(2, 2)] += diag;
         Inertia {
             mass: y.mass,
             h: rh + p * y.mass,
