@@ -20,6 +20,22 @@
 //!   controller's choice; linear part = velocity of the frame origin).
 //! * Jacobians are 6×nv (`Matrix6xX`), M is nv×nv (`DMatrix`), both sized in [`Data::new`].
 //!
+//! ```
+//! use otg_servo::model::{Data, Model, ReferenceFrame, compute_all_terms, frame_classical_acceleration, frame_jacobian};
+//!
+//! let model = Model::from_urdf(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/kuka_lwr4/kuka_lwr4.urdf"))?;
+//! let flange = model.frame_id("lwr_flange")?;
+//! let mut data = Data::new(&model);
+//! let mut j = nalgebra::Matrix6xX::zeros(model.nv());
+//! let (q, v) = ([0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0], [0.0; 7]);
+//! compute_all_terms(&model, &mut data, &q, &v)?;
+//! frame_jacobian(&model, &data, flange, ReferenceFrame::LocalWorldAligned, &mut j)?;
+//! let jdot_qdot = frame_classical_acceleration(&model, &data, flange);
+//! assert!((data.gravity_torque()[1] + 28.94).abs() < 0.01); // A2 holds the arm [N m]
+//! assert_eq!(jdot_qdot.linear.norm(), 0.0); // at rest
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Hot path: every algorithm is `fn(&Model, &mut Data, …)`, does not allocate, lock, log or
 //! format (proved by `tests/model_alloc.rs`), and reports wrong input lengths or a singular
 //! mass matrix with the `Copy` enum [`DynamicsError`]. Set-up problems are [`LoadError`]s.
