@@ -459,6 +459,72 @@ mod tests {
         assert!((e_a - e_b).abs() < 1e-13);
     }
 
+    use proptest::prelude::*;
+
+    fn v3() -> impl Strategy<Value = Vector3<Real>> {
+        (-2.0..2.0, -2.0..2.0, -2.0..2.0).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    fn transform() -> impl Strategy<Value = Transform> {
+        (v3(), v3()).prop_map(|(rpy, p)| Transform::new(rpy_to_matrix(rpy.x, rpy.y, rpy.z), p))
+    }
+
+    fn inertia() -> impl Strategy<Value = Inertia> {
+        (0.1..5.0, v3(), v3(), v3()).prop_map(|(m, c, d, rpy)| {
+            let r = rpy_to_matrix(rpy.x, rpy.y, rpy.z);
+            let principal = Matrix3::from_diagonal(&d.map(|x| 0.01 + x.abs()));
+            Inertia::from_com(m, c * 0.1, r * principal * r.transpose())
+        })
+    }
+
+    fn close(a: &Vector3<Real>, b: &Vector3<Real>) -> bool {
+        (a - b).norm() <= 1e-12 * (1.0 + b.norm())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        #[test]
+        fn actions_are_consistent(x in transform(), y in transform(), lin in v3(), ang in v3(), fl in v3(), fa in v3(), i in inertia()) {
+            let m = Motion::new(lin, ang);
+            let f = Force { linear: fl, angular: fa };
+            // Inverse and composition.
+            let back = x.act_inv_motion(&x.act_motion(&m));
+            prop_assert!(close(&back.linear, &m.linear) && close(&back.angular, &m.angular));
+            let two = x.compose(&y).act_motion(&m);
+            let seq = x.act_motion(&y.act_motion(&m));
+            prop_assert!(close(&two.linear, &seq.linear) && close(&two.angular, &seq.angular));
+            let xi = x.inverse().act_motion(&m);
+            let xinv = x.act_inv_motion(&m);
+            prop_assert!(close(&xi.linear, &xinv.linear) && close(&xi.angular, &xinv.angular));
+            // Power is frame invariant: (X v)·(X* f) = v·f.
+            prop_assert!((x.act_motion(&m).dot(&x.act_force(&f)) - m.dot(&f)).abs() <= 1e-11 * (1.0 + m.dot(&f).abs()));
+            // Duality of the cross products: (v × m)·f = −m·(v ×* f).
+            let v = Motion::new(fl, lin);
+            prop_assert!((v.cross_motion(&m).dot(&f) + m.dot(&v.cross_force(&f))).abs() <= 1e-11);
+            // Rigid and articulated inertia transforms agree: (X I) (X v) = X* (I v).
+            let lhs = x.act_inertia(&i).mul_motion(&x.act_motion(&m));
+            let art = x.act_articulated(&ArticulatedInertia::from_rigid(&i)).mul_motion(&x.act_motion(&m));
+            let rhs = x.act_force(&i.mul_motion(&m));
+            prop_assert!(close(&lhs.linear, &rhs.linear) && close(&lhs.angular, &rhs.angular));
+            prop_assert!(close(&art.linear, &rhs.linear) && close(&art.angular, &rhs.angular));
+            // CoM form round trip.
+            let again = Inertia::from_com(i.mass, i.com(), i.inertia_com());
+            prop_assert!((again.inertia_origin - i.inertia_origin).norm() <= 1e-12);
+        }
+
+        #[test]
+        fn axis_angle_is_a_rotation_about_the_axis(axis in v3(), angle in -4.0..4.0f64) {
+            prop_assume!(axis.norm() > 1e-3);
+            let a = axis.normalize();
+            let r = axis_angle(&a, angle);
+            prop_assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-14);
+            prop_assert!((r.determinant() - 1.0).abs() < 1e-14);
+            prop_assert!(close(&(r * a), &a));
+            prop_assert!(((r.trace() - 1.0) / 2.0 - angle.cos()).abs() < 1e-14);
+        }
+    }
+
     #[test]
     fn axis_angle_matches_rpy_about_z() {
         let r1 = axis_angle(&Vector3::z(), 0.4);
