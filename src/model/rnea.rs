@@ -5,13 +5,13 @@ use nalgebra::DVector;
 use super::data::Data;
 use super::error::DynamicsError;
 use super::kinematics::{check_len, check_q, joint_motion, project_force, update_placement};
-use super::spatial::Motion;
+use super::spatial::{Force, Motion};
 use super::tree::Model;
 use crate::math::Real;
 
-/// The RNEA passes with optional velocity and acceleration (None = zero), writing τ into `data.tau`.
+/// The RNEA passes with an optional acceleration (None = zero), writing τ into `data.tau`.
 /// The base acceleration is `−gravity`, so gravity is included.
-fn rnea_impl(model: &Model, data: &mut Data, q: &[Real], v: Option<&[Real]>, a: Option<&[Real]>) {
+fn rnea_impl(model: &Model, data: &mut Data, q: &[Real], v: &[Real], a: Option<&[Real]>) {
     let root_acc = Motion {
         linear: -model.gravity,
         angular: nalgebra::Vector3::zeros(),
@@ -24,18 +24,9 @@ fn rnea_impl(model: &Model, data: &mut Data, q: &[Real], v: Option<&[Real]>, a: 
             Some(p) => (li.act_inv_motion(&data.v[p]), li.act_inv_motion(&data.a[p])),
             None => (Motion::zero(), li.act_inv_motion(&root_acc)),
         };
-        let vi = match v {
-            Some(v) => {
-                let vj = joint_motion(b, v[i]);
-                let vi = vp.add(&vj);
-                data.a[i] = ap.add(&vi.cross_motion(&vj));
-                vi
-            }
-            None => {
-                data.a[i] = ap;
-                vp
-            }
-        };
+        let vj = joint_motion(b, v[i]);
+        let vi = vp.add(&vj);
+        data.a[i] = ap.add(&vi.cross_motion(&vj));
         if let Some(a) = a {
             data.a[i] = data.a[i].add(&joint_motion(b, a[i]));
         }
@@ -68,7 +59,7 @@ pub fn rnea<'d>(
     check_q(model, data, q)?;
     check_len("v", v, model.nv())?;
     check_len("a", a, model.nv())?;
-    rnea_impl(model, data, q, Some(v), Some(a));
+    rnea_impl(model, data, q, v, Some(a));
     Ok(&data.tau)
 }
 
@@ -82,7 +73,7 @@ pub fn nonlinear_effects<'d>(
 ) -> Result<&'d DVector<Real>, DynamicsError> {
     check_q(model, data, q)?;
     check_len("v", v, model.nv())?;
-    rnea_impl(model, data, q, Some(v), None);
+    rnea_impl(model, data, q, v, None);
     data.nle.copy_from(&data.tau);
     Ok(&data.nle)
 }
@@ -95,7 +86,25 @@ pub fn generalized_gravity<'d>(
     q: &[Real],
 ) -> Result<&'d DVector<Real>, DynamicsError> {
     check_q(model, data, q)?;
-    rnea_impl(model, data, q, None, None);
-    data.g.copy_from(&data.tau);
+    // At rest every body only feels the uniform field: a_i = (−R_iᵀ g, 0) in its own frame, so
+    // f_i = (m a, h × a) needs no propagation of accelerations.
+    let neg_g = -model.gravity;
+    for (i, &qi) in q.iter().enumerate() {
+        update_placement(model, data, i, qi);
+        let ag = data.o_mi[i].rotation.tr_mul(&neg_g);
+        let y = &model.bodies[i].inertia;
+        data.f_g[i] = Force {
+            linear: ag * y.mass,
+            angular: y.h.cross(&ag),
+        };
+    }
+    for i in (0..model.nv()).rev() {
+        let b = &model.bodies[i];
+        let fi = data.f_g[i];
+        data.g[i] = project_force(b, &fi);
+        if let Some(p) = b.parent {
+            data.f_g[p] = data.f_g[p].add(&data.li_mi[i].act_force(&fi));
+        }
+    }
     Ok(&data.g)
 }
