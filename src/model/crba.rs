@@ -4,32 +4,37 @@ use nalgebra::DMatrix;
 
 use super::data::Data;
 use super::error::DynamicsError;
-use super::kinematics::{check_q, joint_motion, project_force, update_placement};
+use super::kinematics::{check_q, joint_motion, update_placement};
 use super::tree::Model;
 use crate::math::Real;
 
-/// Fills `data.m` (both triangles) from the placements already in `data.li_mi`.
+/// Fills `data.m` (both triangles) from the placements already in `data.o_mi`.
+///
+/// World-frame variant of the composite rigid-body algorithm: the composite inertias are summed
+/// in the base frame (no transform on the way up), and `M[j][i] = S_jᵀ (Y_i^c S_i)` is one 6-dot
+/// per ancestor pair, with the joint motion subspaces `S_j` expressed in the base frame.
 pub(crate) fn crba_from_placements(model: &Model, data: &mut Data) {
     let n = model.nv();
     data.m.fill(0.0);
     for i in 0..n {
-        data.ycrb[i] = model.bodies[i].inertia;
+        let b = &model.bodies[i];
+        let o = &data.o_mi[i];
+        data.ycrb[i] = o.act_inertia(&b.inertia);
+        data.s_world[i] = o.act_motion(&joint_motion(b, 1.0));
     }
     for i in (0..n).rev() {
-        let b = &model.bodies[i];
-        let mut f = data.ycrb[i].mul_motion(&joint_motion(b, 1.0));
-        data.m[(i, i)] = project_force(b, &f) + model.armature[i];
+        let f = data.ycrb[i].mul_motion(&data.s_world[i]);
+        data.m[(i, i)] = data.s_world[i].dot(&f) + model.armature[i];
         let mut j = i;
         while let Some(p) = model.bodies[j].parent {
-            f = data.li_mi[j].act_force(&f);
             j = p;
-            let mji = project_force(&model.bodies[j], &f);
+            let mji = data.s_world[j].dot(&f);
             data.m[(j, i)] = mji;
             data.m[(i, j)] = mji;
         }
-        if let Some(p) = b.parent {
-            let y = data.li_mi[i].act_inertia(&data.ycrb[i]);
-            data.ycrb[p] = data.ycrb[p].add(&y);
+        if let Some(p) = model.bodies[i].parent {
+            let yi = data.ycrb[i];
+            data.ycrb[p] = data.ycrb[p].add(&yi);
         }
     }
 }
