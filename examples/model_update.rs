@@ -33,17 +33,18 @@ fn main() -> anyhow::Result<()> {
     let pose = frame_placement(&model, &data, flange);
 
     println!("joints: {:?}", model.joint_names());
-    println!("flange position [m]: {:.4}", pose.translation.transpose());
-    println!("g(q) [N m]:   {:.3}", data.gravity_torque().transpose());
-    println!("h(q, v) [N m]: {:.3}", data.nle().transpose());
+    println!("flange position [m]: {:.4?}", pose.translation.as_slice());
+    println!("g(q) [N m]:    {:.3?}", data.gravity_torque().as_slice());
+    println!("h(q, v) [N m]: {:.3?}", data.nle().as_slice());
     println!(
-        "diag M(q) [kg m^2]: {:.4}",
-        data.mass_matrix().diagonal().transpose()
+        "diag M(q) [kg m^2]: {:.4?}",
+        data.mass_matrix().diagonal().as_slice()
     );
-    println!(
-        "J (LOCAL_WORLD_ALIGNED, rows v_x v_y v_z w_x w_y w_z): {:.3}",
-        jacobian
-    );
-    println!("J̇q̇ linear [m/s^2]: {:.4}", jdot_qdot.linear.transpose());
+    println!("J (LOCAL_WORLD_ALIGNED), rows v_x v_y v_z w_x w_y w_z:");
+    for i in 0..6 {
+        let row: Vec<f64> = jacobian.row(i).iter().copied().collect();
+        println!("  {row:7.3?}");
+    }
+    println!("J̇q̇ linear [m/s^2]: {:.4?}", jdot_qdot.linear.as_slice());
     Ok(())
 }

@@ -329,3 +329,32 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn collision_primitives_are_parsed_with_their_origins() {
+    let b = r#"<link name="b">
+        <collision name="c1"><origin xyz="0 0 0.1" rpy="0 0 1.5707963267948966"/><geometry><capsule radius="0.05" length="0.2"/></geometry></collision>
+        <collision><geometry><box size="0.1 0.2 0.3"/></geometry></collision>
+        <collision><geometry><mesh filename="package://x/y.stl" scale="2 2 2"/></geometry></collision>
+    </link>"#;
+    let m = load(&robot(&(link("a") + b), &joint("j", "revolute", "a", "b"))).unwrap();
+    let c = &m.links()[1].collisions;
+    assert_eq!(c.len(), 3);
+    assert_eq!(c[0].name.as_deref(), Some("c1"));
+    assert_eq!(
+        c[0].geometry,
+        otg_servo::model::Geometry::Capsule {
+            radius: 0.05,
+            length: 0.2
+        }
+    );
+    assert!((c[0].origin.translation.z - 0.1).abs() < 1e-15);
+    assert!(
+        (c[0].origin.rotation[(1, 0)] - 1.0).abs() < 1e-12,
+        "rpy applied"
+    );
+    assert!(matches!(c[1].geometry, otg_servo::model::Geometry::Box { size } if size.z == 0.3));
+    assert!(
+        matches!(c[2].geometry, otg_servo::model::Geometry::Mesh { ref filename, .. } if filename.ends_with("y.stl"))
+    );
+}

@@ -5,8 +5,7 @@ mod model_support;
 
 use model_support::LWR;
 use otg_servo::model::{
-    Data, Geometry, JointKind, Model, ReferenceFrame, forward_kinematics, frame_placement,
-    generalized_gravity,
+    Data, Geometry, JointKind, Model, forward_kinematics, frame_placement, generalized_gravity,
 };
 
 #[test]
@@ -57,7 +56,6 @@ fn kinematics_limits_and_names_are_the_lwr_ones() {
             x.translation.z
         );
     }
-    let _ = ReferenceFrame::LocalWorldAligned;
 }
 
 #[test]
