@@ -88,3 +88,19 @@ fn inertials_and_collision_primitives_are_exposed() {
         }
     }
 }
+
+#[test]
+fn gravity_is_configurable() {
+    let mut model = Model::from_urdf(LWR).unwrap();
+    let q = [0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
+    let mut d = Data::new(&model);
+    let g1 = generalized_gravity(&model, &mut d, &q).unwrap().clone();
+    model.set_gravity(nalgebra::Vector3::new(0.0, 0.0, -2.0 * 9.81));
+    let g2 = generalized_gravity(&model, &mut d, &q).unwrap().clone();
+    assert!((g2 - &g1 * 2.0).amax() < 1e-12);
+    model.set_gravity(nalgebra::Vector3::zeros());
+    assert_eq!(generalized_gravity(&model, &mut d, &q).unwrap().amax(), 0.0);
+    // Along base x: A1 (about z) now carries a load at this pose.
+    model.set_gravity(nalgebra::Vector3::new(9.81, 0.0, 0.0));
+    assert!(generalized_gravity(&model, &mut d, &q).unwrap()[0].abs() > 1.0);
+}
