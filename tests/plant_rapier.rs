@@ -426,3 +426,46 @@ fn viscous_damping_is_the_documented_joint_torque() {
     assert!(v_end < 0.9, "damping acted");
     assert!(dev < 2e-3, "max |Δq̇| {dev:e}");
 }
+
+#[test]
+fn closed_loop_motion_matches_the_model_plant() {
+    // The motion the plant sees in the servo loop: a joint PD + gravity compensation (zero-order
+    // hold at 1 ms) tracking 0.5 Hz sinusoids of 0.3 rad on every joint, applied to both the rapier
+    // plant and the ABA + RK4 reference from their own states. Their deviation is the plant's
+    // integration error under moderate motion.
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let q_mid = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let kp = V7::from_column_slice(&[400.0, 400.0, 200.0, 200.0, 50.0, 20.0, 5.0]);
+    let kd = V7::from_column_slice(&[20.0, 20.0, 10.0, 10.0, 2.0, 0.5, 0.05]);
+    let mut p = plant(&model, RapierConfig::default(), &q_mid, &V7::zeros());
+    let mut r = Rk4::new(&model, q_mid, V7::zeros());
+    let law = |data: &mut Data, q: &V7, v: &V7, t: f64| -> V7 {
+        let w = 2.0 * std::f64::consts::PI * 0.5;
+        let qd = q_mid + V7::repeat(0.3 * (w * t).sin());
+        let g = match generalized_gravity(&model, data, q.as_slice()) {
+            Ok(g) => V7::from_column_slice(g.as_slice()),
+            Err(e) => panic!("gravity: {e}"),
+        };
+        g + kp.component_mul(&(qd - q)) - kd.component_mul(v)
+    };
+    let (mut dq, mut vmax) = (0.0f64, 0.0f64);
+    for k in 0..2000 {
+        let t = k as f64 * 1e-3;
+        let m = p.measurement();
+        let tau_p = law(&mut data, &m.q, &m.v, t);
+        let tau_r = law(&mut data, &r.q.clone(), &r.v.clone(), t);
+        p.command(&tau_p);
+        assert_eq!(p.step(), StepStatus::Ok);
+        for _ in 0..10 {
+            r.step(&model, &tau_r, 1e-4);
+        }
+        dq = dq.max(max_abs(&(p.measurement().q - r.q)));
+        vmax = vmax.max(max_abs(&r.v));
+    }
+    println!(
+        "closed loop (PD + g, 2 s, |q̇| up to {vmax:.2} rad/s): max |q_rapier − q_model| = {dq:.3e} rad"
+    );
+    assert!(vmax > 0.5, "the arm moved");
+    assert!(dq < 2e-4, "max |Δq| = {dq:e} rad");
+}
