@@ -1,7 +1,7 @@
 //! The plant's scene: the kinematic ball, obstacles the robot collides with, occluders and the
 //! line-of-sight query.
 
-use nalgebra::{Isometry3, Point3, SVector, Translation3, Vector3};
+use nalgebra::{Isometry3, Point3, SVector, Translation3};
 use otg_servo::model::{Data, Model, generalized_gravity};
 use otg_servo::plant::{
     BallContact, JointStops, OccluderId, Plant, RapierConfig, RapierPlant, Sight, StepStatus,
@@ -167,6 +167,12 @@ fn occluders_block_the_line_of_sight() {
         }
         other => panic!("expected the occluder, got {other:?}"),
     }
+    // A hand over the lens: the camera is inside the occluder.
+    assert!(p.set_occluder_pose(id, &at(1.5, 0.0, 1.0)));
+    match p.line_of_sight(&camera, &ball) {
+        Sight::Occluder { distance, .. } => assert_eq!(distance, 0.0),
+        other => panic!("expected the covering occluder, got {other:?}"),
+    }
     assert!(p.set_occluder_pose(id, &at(1.4, 2.0, 0.98)));
     assert_eq!(p.line_of_sight(&camera, &ball), Sight::Clear);
     assert!(!p.set_occluder_pose(OccluderId(7), &at(0.0, 0.0, 0.0)));
@@ -184,7 +190,6 @@ fn occluders_block_the_line_of_sight() {
         p.line_of_sight(&camera, &ball),
         Sight::Obstacle { .. }
     ));
-    let _ = Vector3::<f64>::zeros();
 }
 
 #[test]

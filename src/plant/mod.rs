@@ -85,7 +85,7 @@ pub enum CommandStatus {
     /// Every torque was within its limit and is applied as given.
     Applied,
     /// Some torques exceeded their effort limit and were clamped to it; bit `j` of `joints` is set
-    /// for each clamped joint `j`.
+    /// for each clamped joint `j` < 32.
     Saturated {
         /// Bit mask of the clamped joints.
         joints: u32,
@@ -142,11 +142,12 @@ pub(crate) fn clamp_command<const N: usize>(
     for j in 0..N {
         let l = limit[j];
         let t = tau[j];
+        let bit = 1u32.checked_shl(j as u32).unwrap_or(0);
         out[j] = if t > l {
-            mask |= 1 << j;
+            mask |= bit;
             l
         } else if t < -l {
-            mask |= 1 << j;
+            mask |= bit;
             -l
         } else {
             t

@@ -33,11 +33,12 @@ pub enum JointStops {
 /// Parameters of a [`RapierPlant`], with their defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RapierConfig<const N: usize> {
-    /// Control period = rapier step `IntegrationParameters::dt` [s] (default 1 ms; rapier's own
-    /// default of 1/60 s would be far too coarse).
+    /// Control period = rapier step `IntegrationParameters::dt` [s], in (0, 0.1] (default 1 ms;
+    /// rapier's own default of 1/60 s would be far too coarse).
     pub period: Real,
     /// Substeps per step (rapier's `num_solver_iterations`: each runs the multibody dynamics on
-    /// `period / substeps`, i.e. semi-implicit Euler at that rate; default 4 = 0.25 ms).
+    /// `period / substeps`, i.e. semi-implicit Euler at that rate; in 1..=1000, default 4 = 0.25 ms;
+    /// the error against the exact dynamics shrinks linearly with it, the cost grows linearly).
     pub substeps: usize,
     /// Viscous joint damping per joint [N·m·s/rad or N·s/m] (rapier's multibody damping, applied
     /// implicitly; default 0: the model has no friction, and rapier's own default of 0.1 per DOF
@@ -236,7 +237,7 @@ fn check_config<const N: usize>(c: &RapierConfig<N>) -> Result<(), PlantError> {
 }
 
 impl<const N: usize> RapierPlant<N> {
-    /// Builds the plant for `model` at rest... at the joint state `(q0, v0)` [rad, rad/s].
+    /// Builds the plant for `model` at the joint state `(q0, v0)` [rad or m, rad/s or m/s].
     ///
     /// Fails when the model does not have `N` joints, a moving body has no mass, the configuration
     /// is invalid, or the initial state is not finite / outside the joint limits.

@@ -190,8 +190,9 @@ impl<const N: usize> RapierPlant<N> {
     }
 
     /// The first thing on the segment `from → to` (base frame) among occluders, obstacles and robot
-    /// links (the ball is ignored), with robot links at their pose of the current step. Hot path
-    /// (no allocation; a linear scan over the scene's colliders, which are few).
+    /// links (the ball is ignored), with robot links at their pose of the current step. A start point
+    /// inside a shape (a camera covered by a hand) reports that shape at distance 0. Hot path (no
+    /// allocation; a linear scan over the scene's colliders, which are few).
     pub fn line_of_sight(&self, from: &Point3<Real>, to: &Point3<Real>) -> Sight {
         let d = to - from;
         let len = d.norm();
