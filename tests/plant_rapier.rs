@@ -469,3 +469,44 @@ fn closed_loop_motion_matches_the_model_plant() {
     assert!(vmax > 0.5, "the arm moved");
     assert!(dq < 2e-4, "max |Δq| = {dq:e} rad");
 }
+
+#[test]
+fn joint_stops_hold_at_the_urdf_limits() {
+    // A1 driven by +30 N·m (gravity compensated) for 2 s: with stops it rests at +170°
+    // (up to the stop's softness), without it runs past.
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let q0 = V7::from_column_slice(&[2.5, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let upper = model.bodies()[0].joint.limits.upper;
+    let run = |stops: JointStops, data: &mut Data| -> f64 {
+        let config = RapierConfig::<7> {
+            joint_stops: stops,
+            ..RapierConfig::default()
+        };
+        let mut p = plant(&model, config, &q0, &V7::zeros());
+        let mut highest = f64::NEG_INFINITY;
+        for _ in 0..2000 {
+            let m = p.measurement();
+            let mut tau = match generalized_gravity(&model, data, m.q.as_slice()) {
+                Ok(g) => V7::from_column_slice(g.as_slice()),
+                Err(e) => panic!("gravity: {e}"),
+            };
+            tau[0] += 30.0;
+            p.command(&tau);
+            assert_eq!(p.step(), StepStatus::Ok);
+            highest = highest.max(p.measurement().q[0]);
+        }
+        highest
+    };
+    let with = run(JointStops::Urdf, &mut data);
+    let without = run(JointStops::None, &mut data);
+    println!(
+        "stops: A1 highest {with:.4} rad with stops (limit {upper:.4}), {without:.2} rad without"
+    );
+    assert!(
+        without > upper + 0.5,
+        "without stops A1 runs past the limit"
+    );
+    assert!(with < upper + 0.02, "A1 overshot its stop: {with}");
+    assert!(with > upper - 0.02, "A1 did not reach its stop: {with}");
+}
