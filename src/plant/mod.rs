@@ -23,6 +23,26 @@
 //! The statuses ([`CommandStatus`], [`StepStatus`]) are `Copy` enums the loop must handle; set-up
 //! problems are [`PlantError`]s.
 //!
+//! ```
+//! use nalgebra::SVector;
+//! use otg_servo::model::{generalized_gravity, Data, Model};
+//! use otg_servo::plant::{Plant, RapierConfig, RapierPlant, StepStatus};
+//!
+//! let model = Model::from_urdf(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/kuka_lwr4/kuka_lwr4.urdf"))?;
+//! let mut data = Data::new(&model);
+//! let q0 = SVector::<f64, 7>::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+//! let mut plant = RapierPlant::<7>::new(&model, RapierConfig::default(), &q0, &SVector::zeros())?;
+//! for _ in 0..100 {
+//!     let m = plant.measurement();                       // 1. read the joint state
+//!     let g = generalized_gravity(&model, &mut data, m.q.as_slice())?;
+//!     plant.command(&SVector::from_column_slice(g.as_slice())); // 2. torques (here: hold the pose)
+//!     assert_eq!(plant.step(), StepStatus::Ok);         // 3. one period
+//! }
+//! let m = plant.measurement();
+//! assert!((m.time - 0.1).abs() < 1e-12 && (m.q - q0).amax() < 1e-9);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! # A robot interface (e.g. KUKA FRI) implements the same trait
 //!
 //! The simulation is one implementation of [`Plant`]. A real 1 kHz interface such as the KUKA
