@@ -510,3 +510,21 @@ fn joint_stops_hold_at_the_urdf_limits() {
     assert!(with < upper + 0.02, "A1 overshot its stop: {with}");
     assert!(with > upper - 0.02, "A1 did not reach its stop: {with}");
 }
+
+#[test]
+fn the_plant_can_move_to_a_real_time_thread() {
+    // The servo loop's real-time mode runs the plant on a dedicated thread.
+    fn assert_send<T: Send>() {}
+    assert_send::<RapierPlant<7>>();
+    let model = lwr();
+    let q0 = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let mut p = plant(&model, RapierConfig::default(), &q0, &V7::zeros());
+    let handle = std::thread::spawn(move || {
+        p.step();
+        p.measurement().time
+    });
+    match handle.join() {
+        Ok(t) => assert!((t - 1e-3).abs() < 1e-15),
+        Err(_) => panic!("the plant thread panicked"),
+    }
+}
