@@ -528,3 +528,51 @@ fn the_plant_can_move_to_a_real_time_thread() {
         Err(_) => panic!("the plant thread panicked"),
     }
 }
+
+#[test]
+fn random_states_give_the_model_acceleration() {
+    // Seeded random states (q inside the limits, |q̇| ≤ 1 rad/s, |τ| ≤ 20 % of the effort limit):
+    // the plant's mean acceleration over one step vs that of ABA + RK4. With q̇ ≠ 0 this includes the
+    // Coriolis and centrifugal terms. Cases: OTG_SERVO_PLANT_CASES (default 200).
+    use rand::{Rng, SeedableRng};
+    let cases = std::env::var("OTG_SERVO_PLANT_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200usize);
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let limits = model.joint_limits();
+    let (mut worst, mut worst_inst) = (0.0f64, 0.0f64);
+    for _ in 0..cases {
+        let q0 = V7::from_fn(|j, _| rng.random_range(0.9 * limits[j].lower..0.9 * limits[j].upper));
+        let v0 = V7::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let tau = V7::from_fn(|j, _| 0.2 * limits[j].effort * rng.random_range(-1.0..1.0));
+        let instantaneous = match aba(
+            &model,
+            &mut data,
+            q0.as_slice(),
+            v0.as_slice(),
+            tau.as_slice(),
+        ) {
+            Ok(a) => V7::from_column_slice(a.as_slice()),
+            Err(e) => panic!("aba: {e}"),
+        };
+        // The reference mean acceleration over the same 1 ms: ABA + RK4 at 0.1 ms.
+        let mut r = Rk4::new(&model, q0, v0);
+        for _ in 0..10 {
+            r.step(&model, &tau, 1e-4);
+        }
+        let expected = (r.v - v0) / 1e-3;
+        let mut p = plant(&model, RapierConfig::default(), &q0, &v0);
+        p.command(&tau);
+        assert_eq!(p.step(), StepStatus::Ok);
+        let measured = (p.measurement().v - v0) / p.period();
+        worst = worst.max(max_abs(&(measured - expected)) / max_abs(&expected));
+        worst_inst = worst_inst.max(max_abs(&(measured - instantaneous)) / max_abs(&instantaneous));
+    }
+    println!(
+        "{cases} random states: worst relative error of the one-step mean q̈ vs ABA + RK4 = {worst:.3e} (vs the instantaneous ABA q̈ at the start: {worst_inst:.3e})"
+    );
+    assert!(worst < 2e-3, "worst {worst:e}");
+}
