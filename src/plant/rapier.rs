@@ -527,11 +527,6 @@ impl<const N: usize> RapierPlant<N> {
         self.bodies.get(s.body).map(|rb| pose_to_iso(rb.position()))
     }
 
-    /// Rigid-body handle of the fixed base (for scene queries by the caller).
-    pub fn base_handle(&self) -> RigidBodyHandle {
-        self.base
-    }
-
     /// Joint positions and velocities read from the multibody (`None` when not finite).
     fn read_joints(&self) -> Option<(SVector<Real, N>, SVector<Real, N>)> {
         let mb = self.multibodies.get_multibody(self.multibody)?;
