@@ -426,3 +426,153 @@ fn viscous_damping_is_the_documented_joint_torque() {
     assert!(v_end < 0.9, "damping acted");
     assert!(dev < 2e-3, "max |Δq̇| {dev:e}");
 }
+
+#[test]
+fn closed_loop_motion_matches_the_model_plant() {
+    // The motion the plant sees in the servo loop: a joint PD + gravity compensation (zero-order
+    // hold at 1 ms) tracking 0.5 Hz sinusoids of 0.3 rad on every joint, applied to both the rapier
+    // plant and the ABA + RK4 reference from their own states. Their deviation is the plant's
+    // integration error under moderate motion.
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let q_mid = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let kp = V7::from_column_slice(&[400.0, 400.0, 200.0, 200.0, 50.0, 20.0, 5.0]);
+    let kd = V7::from_column_slice(&[20.0, 20.0, 10.0, 10.0, 2.0, 0.5, 0.05]);
+    let mut p = plant(&model, RapierConfig::default(), &q_mid, &V7::zeros());
+    let mut r = Rk4::new(&model, q_mid, V7::zeros());
+    let law = |data: &mut Data, q: &V7, v: &V7, t: f64| -> V7 {
+        let w = 2.0 * std::f64::consts::PI * 0.5;
+        let qd = q_mid + V7::repeat(0.3 * (w * t).sin());
+        let g = match generalized_gravity(&model, data, q.as_slice()) {
+            Ok(g) => V7::from_column_slice(g.as_slice()),
+            Err(e) => panic!("gravity: {e}"),
+        };
+        g + kp.component_mul(&(qd - q)) - kd.component_mul(v)
+    };
+    let (mut dq, mut vmax) = (0.0f64, 0.0f64);
+    for k in 0..2000 {
+        let t = k as f64 * 1e-3;
+        let m = p.measurement();
+        let tau_p = law(&mut data, &m.q, &m.v, t);
+        let tau_r = law(&mut data, &r.q.clone(), &r.v.clone(), t);
+        p.command(&tau_p);
+        assert_eq!(p.step(), StepStatus::Ok);
+        for _ in 0..10 {
+            r.step(&model, &tau_r, 1e-4);
+        }
+        dq = dq.max(max_abs(&(p.measurement().q - r.q)));
+        vmax = vmax.max(max_abs(&r.v));
+    }
+    println!(
+        "closed loop (PD + g, 2 s, |q̇| up to {vmax:.2} rad/s): max |q_rapier − q_model| = {dq:.3e} rad"
+    );
+    assert!(vmax > 0.5, "the arm moved");
+    assert!(dq < 2e-4, "max |Δq| = {dq:e} rad");
+}
+
+#[test]
+fn joint_stops_hold_at_the_urdf_limits() {
+    // A1 driven by +30 N·m (gravity compensated) for 2 s: with stops it rests at +170°
+    // (up to the stop's softness), without it runs past.
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let q0 = V7::from_column_slice(&[2.5, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let upper = model.bodies()[0].joint.limits.upper;
+    let run = |stops: JointStops, data: &mut Data| -> f64 {
+        let config = RapierConfig::<7> {
+            joint_stops: stops,
+            ..RapierConfig::default()
+        };
+        let mut p = plant(&model, config, &q0, &V7::zeros());
+        let mut highest = f64::NEG_INFINITY;
+        for _ in 0..2000 {
+            let m = p.measurement();
+            let mut tau = match generalized_gravity(&model, data, m.q.as_slice()) {
+                Ok(g) => V7::from_column_slice(g.as_slice()),
+                Err(e) => panic!("gravity: {e}"),
+            };
+            tau[0] += 30.0;
+            p.command(&tau);
+            assert_eq!(p.step(), StepStatus::Ok);
+            highest = highest.max(p.measurement().q[0]);
+        }
+        highest
+    };
+    let with = run(JointStops::Urdf, &mut data);
+    let without = run(JointStops::None, &mut data);
+    println!(
+        "stops: A1 highest {with:.4} rad with stops (limit {upper:.4}), {without:.2} rad without"
+    );
+    assert!(
+        without > upper + 0.5,
+        "without stops A1 runs past the limit"
+    );
+    assert!(with < upper + 0.02, "A1 overshot its stop: {with}");
+    assert!(with > upper - 0.02, "A1 did not reach its stop: {with}");
+}
+
+#[test]
+fn the_plant_can_move_to_a_real_time_thread() {
+    // The servo loop's real-time mode runs the plant on a dedicated thread.
+    fn assert_send<T: Send>() {}
+    assert_send::<RapierPlant<7>>();
+    let model = lwr();
+    let q0 = V7::from_column_slice(&[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]);
+    let mut p = plant(&model, RapierConfig::default(), &q0, &V7::zeros());
+    let handle = std::thread::spawn(move || {
+        p.step();
+        p.measurement().time
+    });
+    match handle.join() {
+        Ok(t) => assert!((t - 1e-3).abs() < 1e-15),
+        Err(_) => panic!("the plant thread panicked"),
+    }
+}
+
+#[test]
+fn random_states_give_the_model_acceleration() {
+    // Seeded random states (q inside the limits, |q̇| ≤ 1 rad/s, |τ| ≤ 20 % of the effort limit):
+    // the plant's mean acceleration over one step vs that of ABA + RK4. With q̇ ≠ 0 this includes the
+    // Coriolis and centrifugal terms. Cases: OTG_SERVO_PLANT_CASES (default 200).
+    use rand::{Rng, SeedableRng};
+    let cases = std::env::var("OTG_SERVO_PLANT_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200usize);
+    let model = lwr();
+    let mut data = Data::new(&model);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let limits = model.joint_limits();
+    let (mut worst, mut worst_inst) = (0.0f64, 0.0f64);
+    for _ in 0..cases {
+        let q0 = V7::from_fn(|j, _| rng.random_range(0.9 * limits[j].lower..0.9 * limits[j].upper));
+        let v0 = V7::from_fn(|_, _| rng.random_range(-1.0..1.0));
+        let tau = V7::from_fn(|j, _| 0.2 * limits[j].effort * rng.random_range(-1.0..1.0));
+        let instantaneous = match aba(
+            &model,
+            &mut data,
+            q0.as_slice(),
+            v0.as_slice(),
+            tau.as_slice(),
+        ) {
+            Ok(a) => V7::from_column_slice(a.as_slice()),
+            Err(e) => panic!("aba: {e}"),
+        };
+        // The reference mean acceleration over the same 1 ms: ABA + RK4 at 0.1 ms.
+        let mut r = Rk4::new(&model, q0, v0);
+        for _ in 0..10 {
+            r.step(&model, &tau, 1e-4);
+        }
+        let expected = (r.v - v0) / 1e-3;
+        let mut p = plant(&model, RapierConfig::default(), &q0, &v0);
+        p.command(&tau);
+        assert_eq!(p.step(), StepStatus::Ok);
+        let measured = (p.measurement().v - v0) / p.period();
+        worst = worst.max(max_abs(&(measured - expected)) / max_abs(&expected));
+        worst_inst = worst_inst.max(max_abs(&(measured - instantaneous)) / max_abs(&instantaneous));
+    }
+    println!(
+        "{cases} random states: worst relative error of the one-step mean q̈ vs ABA + RK4 = {worst:.3e} (vs the instantaneous ABA q̈ at the start: {worst_inst:.3e})"
+    );
+    assert!(worst < 2e-3, "worst {worst:e}");
+}
