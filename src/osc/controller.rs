@@ -41,6 +41,14 @@ struct Dampers {
     horizon: Real,
 }
 
+/// Which stages of the current cycle are done.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stage {
+    Empty,
+    Model,
+    Assembled,
+}
+
 /// Row layout of the constraint matrix `A q̈ ≤ b` (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct QpLayout {
@@ -114,6 +122,7 @@ pub struct Osc {
     a_rowval: Vec<usize>,
     solver: DefaultSolver<Real>,
     report: OscReport,
+    stage: Stage,
 }
 
 impl std::fmt::Debug for Osc {
@@ -417,6 +426,7 @@ impl Osc {
             a_rowval,
             solver,
             report: OscReport::default(),
+            stage: Stage::Empty,
             config,
         })
     }
@@ -531,38 +541,75 @@ impl Osc {
         state: &JointState,
         torques: &mut [Real],
     ) -> OscStatus {
+        if torques.len() != self.n {
+            return OscStatus::Fallback(FallbackReason::DimensionMismatch);
+        }
+        if let Err(reason) = self
+            .update_model(reference, state)
+            .and_then(|()| self.assemble_qp(reference, state))
+        {
+            return self.fail(reason, state, torques);
+        }
+        self.solve_qp(state, torques)
+    }
+
+    /// Stage 1 of [`Osc::update`] (public for the benches and tests): input checks, then the
+    /// model update (FK, M, h, g, drift, tool Jacobian). Hot path: no allocation.
+    pub fn update_model(
+        &mut self,
+        reference: &CartesianReference,
+        state: &JointState,
+    ) -> Result<(), FallbackReason> {
         let n = self.n;
+        self.stage = Stage::Empty;
         self.report.iterations = 0;
         self.report.collision_rows = 0;
         self.report.min_distance = Real::INFINITY;
-        if torques.len() != n {
-            return OscStatus::Fallback(FallbackReason::DimensionMismatch);
-        }
         if state.q.len() != n || state.v.len() != n {
-            torques.fill(0.0);
-            return OscStatus::Fallback(FallbackReason::DimensionMismatch);
+            return Err(FallbackReason::DimensionMismatch);
         }
         if !(state.q.iter().all(|x| x.is_finite()) && state.v.iter().all(|x| x.is_finite())) {
-            return self.fail(FallbackReason::NonFiniteState, state, torques);
+            return Err(FallbackReason::NonFiniteState);
         }
         if !reference_is_finite(reference) {
-            return self.fail(FallbackReason::NonFiniteReference, state, torques);
+            return Err(FallbackReason::NonFiniteReference);
         }
         let (q, v) = (state.q.as_slice(), state.v.as_slice());
-        if let Err(e) = compute_all_terms(&self.model, &mut self.data, q, v) {
-            return self.fail(FallbackReason::Model(e), state, torques);
-        }
-        if let Err(e) = frame_jacobian(
+        compute_all_terms(&self.model, &mut self.data, q, v).map_err(FallbackReason::Model)?;
+        frame_jacobian(
             &self.model,
             &self.data,
             self.tool,
             ReferenceFrame::LocalWorldAligned,
             &mut self.jac,
-        ) {
-            return self.fail(FallbackReason::Model(e), state, torques);
+        )
+        .map_err(FallbackReason::Model)?;
+        self.stage = Stage::Model;
+        Ok(())
+    }
+
+    /// Stage 2 of [`Osc::update`]: task acceleration, cost and constraint assembly, written into
+    /// clarabel in place (`update_P/q/A/b`). Needs a successful [`Osc::update_model`] with the
+    /// same inputs. Hot path: no allocation.
+    pub fn assemble_qp(
+        &mut self,
+        reference: &CartesianReference,
+        state: &JointState,
+    ) -> Result<(), FallbackReason> {
+        if self.stage != Stage::Model {
+            return Err(FallbackReason::StageOrder);
         }
-        self.assemble(reference, q, v);
-        self.solve(state, torques)
+        self.assemble(reference, state.q.as_slice(), state.v.as_slice());
+        scatter_upper(&self.p, &mut self.p_nz);
+        scatter(&self.a, &self.a_colptr, &self.a_rowval, &mut self.a_nz);
+        self.solver
+            .update_P(&self.p_nz)
+            .and_then(|()| self.solver.update_q(&self.c))
+            .and_then(|()| self.solver.update_A(&self.a_nz))
+            .and_then(|()| self.solver.update_b(&self.b))
+            .map_err(|_| FallbackReason::Solver(SolverStatus::Unsolved))?;
+        self.stage = Stage::Assembled;
+        Ok(())
     }
 
     /// Task acceleration, cost and constraints, in place.
@@ -710,22 +757,18 @@ impl Osc {
         }
     }
 
-    fn solve(&mut self, state: &JointState, torques: &mut [Real]) -> OscStatus {
-        scatter_upper(&self.p, &mut self.p_nz);
-        scatter(&self.a, &self.a_colptr, &self.a_rowval, &mut self.a_nz);
-        let updated = self
-            .solver
-            .update_P(&self.p_nz)
-            .and_then(|()| self.solver.update_q(&self.c))
-            .and_then(|()| self.solver.update_A(&self.a_nz))
-            .and_then(|()| self.solver.update_b(&self.b));
-        if updated.is_err() {
-            return self.fail(
-                FallbackReason::Solver(SolverStatus::Unsolved),
-                state,
-                torques,
-            );
+    /// Stage 3 of [`Osc::update`]: clarabel's `solve()` and `τ = M q̈ + h` into `torques`
+    /// (the fallback torque on failure). Needs a successful [`Osc::assemble_qp`]. clarabel's
+    /// `solve()` makes one allocation and one free per call (its internal timers, measured by
+    /// `tests/osc_alloc.rs`); the rest allocates nothing.
+    pub fn solve_qp(&mut self, state: &JointState, torques: &mut [Real]) -> OscStatus {
+        if torques.len() != self.n {
+            return OscStatus::Fallback(FallbackReason::DimensionMismatch);
         }
+        if self.stage != Stage::Assembled {
+            return self.fail(FallbackReason::StageOrder, state, torques);
+        }
+        self.stage = Stage::Empty;
         self.solver.solve();
         let sol = &self.solver.solution;
         self.report.iterations = sol.iterations;

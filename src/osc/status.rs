@@ -59,6 +59,9 @@ pub enum FallbackReason {
     Solver(SolverStatus),
     /// The solution gave a NaN or infinite torque.
     NonFiniteTorque,
+    /// A stage method ([`Osc::assemble_qp`](super::Osc::assemble_qp),
+    /// [`Osc::solve_qp`](super::Osc::solve_qp)) was called without its previous stage.
+    StageOrder,
 }
 
 /// Figures of the last update (for logging outside the cycle and for the benches).
