@@ -201,11 +201,12 @@ fn reference_is_finite(r: &CartesianReference) -> bool {
         && r.angular_acceleration.iter().all(|x| x.is_finite())
 }
 
-/// `(sqrt(2 a max(d, 0)) − v) / T`: the acceleration bound that keeps the velocity toward a
-/// boundary at distance `d` [m or rad] under the braking curve of deceleration `a`.
+/// `(sign(d) sqrt(2 a |d|) − v) / T`: the acceleration bound that brings the velocity `v`
+/// toward a boundary at distance `d` [m or rad] (negative: beyond it) within the horizon `T`
+/// under the braking curve of deceleration `a` (beyond the boundary the curve points back).
 #[inline]
 fn braking_bound(d: Real, v: Real, a: Real, horizon: Real) -> Real {
-    ((2.0 * a * d.max(0.0)).sqrt() - v) / horizon
+    (d.signum() * (2.0 * a * d.abs()).sqrt() - v) / horizon
 }
 
 impl Osc {

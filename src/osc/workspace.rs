@@ -14,7 +14,8 @@ pub struct Workspace {
     /// Deceleration of the tool along a face normal assumed available for braking [m/s²].
     /// Default 2.
     pub braking_acceleration: Real,
-    /// Horizon over which the velocity bound must be met [s]. Default 0.01.
+    /// Horizon over which the velocity bound must be met [s]. Default 0.003 (the overshoot
+    /// past a face is about `braking_acceleration · horizon²`: 18 µm).
     pub horizon: Real,
 }
 
@@ -31,7 +32,7 @@ impl Workspace {
         Self {
             half_spaces,
             braking_acceleration: 2.0,
-            horizon: 0.01,
+            horizon: 0.003,
         }
     }
 
