@@ -14,4 +14,7 @@ pub enum Error {
     /// The robot model could not be loaded (URDF problem, unknown joint or frame).
     #[error("robot model: {0}")]
     Model(#[from] crate::model::LoadError),
+    /// The controller configuration is invalid (the message names the field).
+    #[error("controller: {0}")]
+    Osc(#[from] crate::osc::OscError),
 }
