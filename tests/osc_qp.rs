@@ -87,14 +87,24 @@ fn random_problems_satisfy_constraints_and_kkt() {
     let (mut solved, mut active_cases) = (0, 0);
     let mut worst_kkt: f64 = 0.0;
     let mut tau = vec![0.0; 7];
-    for case in 0..n_cases {
+    let ws = osc.config().workspace.clone().unwrap();
+    let mut reasons = Vec::new();
+    let mut case = 0;
+    while case < n_cases {
         let s = random_state(&model, &mut r, 0.5);
+        // States with the tool already outside the workspace are a different question (the
+        // braking rows may then be infeasible by design: the fallback brakes).
+        if ws.depth(&osc_support::tool_position(&model, s.q.as_slice())) < 0.0 {
+            continue;
+        }
+        case += 1;
         let scale = r.random_range(0.3..3.0);
         let reference = random_reference(&model, &s, &mut r, scale);
         let status = osc.update(&reference, &s, &mut tau);
         if !status.is_solved() {
             // Infeasible combinations are allowed (the fallback handles them) but must be rare.
             assert!(matches!(status, OscStatus::Fallback(_)));
+            reasons.push(status);
             continue;
         }
         solved += 1;
@@ -145,7 +155,7 @@ fn random_problems_satisfy_constraints_and_kkt() {
         }
     }
     println!(
-        "{solved}/{n_cases} solved, {active_cases} with active inequalities, worst KKT {worst_kkt:.1e}"
+        "{solved}/{n_cases} solved, {active_cases} with active inequalities, worst KKT {worst_kkt:.1e}; fallbacks: {reasons:?}"
     );
     assert!(solved * 10 >= n_cases * 9, "only {solved}/{n_cases} solved");
     assert!(

@@ -201,12 +201,18 @@ fn reference_is_finite(r: &CartesianReference) -> bool {
         && r.angular_acceleration.iter().all(|x| x.is_finite())
 }
 
-/// `(sign(d) sqrt(2 a |d|) − v) / T`: the acceleration bound that brings the velocity `v`
-/// toward a boundary at distance `d` [m or rad] (negative: beyond it) within the horizon `T`
-/// under the braking curve of deceleration `a` (beyond the boundary the curve points back).
+/// The acceleration bound toward a boundary at distance `d` [m or rad] for the velocity `v`
+/// toward it, deceleration `a`, horizon `T`: inside (`d ≥ 0`) `(√(2 a d) − v)/T`, so that the
+/// velocity stays under the braking curve; beyond it (`d < 0`) the curve points back,
+/// `(−√(2 a |d|) − v)/T`, but asks for at most `a` more than stopping within `T`
+/// (`−v/T − a`), so that a state far outside does not make the QP infeasible.
 #[inline]
 fn braking_bound(d: Real, v: Real, a: Real, horizon: Real) -> Real {
-    (d.signum() * (2.0 * a * d.abs()).sqrt() - v) / horizon
+    if d >= 0.0 {
+        ((2.0 * a * d).sqrt() - v) / horizon
+    } else {
+        ((-(2.0 * a * -d).sqrt() - v) / horizon).max(-v / horizon - a)
+    }
 }
 
 impl Osc {

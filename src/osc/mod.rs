@@ -63,8 +63,9 @@
 //! ```
 //!
 //! The velocity toward a limit never exceeds the braking curve `√(2 a_b d)`, so the joint can
-//! always stop before it (the root is signed, `sign(d)√(2 a_b |d|)`, so a joint beyond a
-//! margin is pulled back). The lag of the horizon lets a joint pass the shrunk limit by about
+//! always stop before it. Beyond the shrunk limit (`d < 0`) the curve points back,
+//! `−√(2 a_b |d|)`, with the demand capped at `a_b` beyond stopping within `T`, so that a joint
+//! past the margin is pulled back without making the QP infeasible. The lag of the horizon lets a joint pass the shrunk limit by about
 //! `a_b T²` (5·10⁻⁴ rad with the defaults), inside the margin (0.05 rad).
 //!
 //! ## Workspace
