@@ -84,6 +84,7 @@ impl TorqueQp {
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .equilibrate_enable(false)
+            .iterative_refinement_enable(false)
             .tol_gap_abs(tolerance)
             .tol_gap_rel(tolerance)
             .tol_feas(tolerance)
@@ -207,27 +208,45 @@ fn main() -> anyhow::Result<()> {
     );
     let variants = [
         (
-            "q̈ (7 var), tol 1e-7, no equilibration",
+            "q̈ (7 var), tol 1e-7, refinement on",
+            SolverConfig {
+                iterative_refinement: true,
+                ..SolverConfig::default()
+            },
+        ),
+        (
+            "q̈ (7 var), tol 1e-8, refinement on (defaults)",
+            SolverConfig {
+                tolerance: 1e-8,
+                iterative_refinement: true,
+                ..SolverConfig::default()
+            },
+        ),
+        (
+            "q̈ (7 var), tol 1e-6, refinement on",
+            SolverConfig {
+                tolerance: 1e-6,
+                iterative_refinement: true,
+                ..SolverConfig::default()
+            },
+        ),
+        (
+            "q̈ (7 var), tol 1e-7, refinement on, equilibr.",
+            SolverConfig {
+                equilibrate: true,
+                iterative_refinement: true,
+                ..SolverConfig::default()
+            },
+        ),
+        (
+            "q̈ (7 var), tol 1e-7, no refinement (chosen)",
             SolverConfig::default(),
         ),
         (
-            "q̈ (7 var), tol 1e-8 (clarabel default)",
+            "q̈ (7 var), tol 1e-6, no refinement",
             SolverConfig {
-                tolerance: 1e-8,
-                ..SolverConfig::default()
-            },
-        ),
-        (
-            "q̈ (7 var), tol 1e-6",
-            SolverConfig {
+                iterative_refinement: false,
                 tolerance: 1e-6,
-                ..SolverConfig::default()
-            },
-        ),
-        (
-            "q̈ (7 var), tol 1e-7, equilibration",
-            SolverConfig {
-                equilibrate: true,
                 ..SolverConfig::default()
             },
         ),
@@ -242,7 +261,8 @@ fn main() -> anyhow::Result<()> {
     }
     let r0 = reference(0.0);
     oscs[0].update(&r0, &states[0], &mut tau);
-    let mut big = TorqueQp::new(&oscs[0].qp(), 1e-7)?;
+    let chosen = 4;
+    let mut big = TorqueQp::new(&oscs[chosen].qp(), 1e-7)?;
     let nv = variants.len();
     let mut times = vec![Vec::with_capacity(cycles); nv + 1];
     let mut iters = vec![0u64; nv + 1];
@@ -259,8 +279,8 @@ fn main() -> anyhow::Result<()> {
             iters[v] += u64::from(osc.report().iterations);
             fails[v] += usize::from(!status.is_solved());
         }
-        let qp = oscs[0].qp();
-        let limits = oscs[0].torque_limits().to_vec();
+        let qp = oscs[chosen].qp();
+        let limits = oscs[chosen].torque_limits().to_vec();
         let t0 = Instant::now();
         let status = big.solve(&qp, &limits);
         times[nv].push(t0.elapsed().as_secs_f64() * 1e6);
@@ -276,7 +296,7 @@ fn main() -> anyhow::Result<()> {
     let names: Vec<&str> = variants
         .iter()
         .map(|(n, _)| *n)
-        .chain(["(q̈, τ) (14 var), tol 1e-7, no equilibration"])
+        .chain(["(q̈, τ) (14 var), tol 1e-7, no refinement"])
         .collect();
     let mut p50s = Vec::new();
     for v in 0..=nv {
@@ -290,9 +310,9 @@ fn main() -> anyhow::Result<()> {
         );
     }
     println!(
-        "median ratio to the first row: {}; largest |q̈ difference| 14-var vs 7-var: {worst_diff:.1e} rad/s²",
+        "median ratio to the chosen row: {}; largest |q̈ difference| 14-var vs 7-var: {worst_diff:.1e} rad/s²",
         p50s.iter()
-            .map(|p| format!("{:.2}", p / p50s[0]))
+            .map(|p| format!("{:.2}", p / p50s[chosen]))
             .collect::<Vec<_>>()
             .join(" / ")
     );

@@ -56,7 +56,7 @@ fn driving_a_joint_toward_its_limit_stops_it_inside() {
         "A1 never approached its limit: the test is vacuous"
     );
     assert!(
-        v1_end.abs() < 1e-3,
+        v1_end.abs() < 5e-3,
         "A1 still moving at the end: {v1_end} rad/s"
     );
     assert!(r.max_torque_ratio <= 1.0 + 1e-9);

@@ -114,6 +114,9 @@ pub struct SolverConfig {
     /// Ruiz equilibration (computed once, on the problem at construction). Default off
     /// (measured faster, see the README).
     pub equilibrate: bool,
+    /// clarabel's iterative refinement of each KKT solve. Default off: measured 0.6× the solve
+    /// time at the same iteration count and accuracy (`examples/osc_formulations.rs`).
+    pub iterative_refinement: bool,
 }
 
 impl Default for SolverConfig {
@@ -122,6 +125,7 @@ impl Default for SolverConfig {
             max_iter: 30,
             tolerance: 1e-7,
             equilibrate: false,
+            iterative_refinement: false,
         }
     }
 }

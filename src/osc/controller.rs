@@ -385,6 +385,7 @@ impl Osc {
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .equilibrate_enable(s.equilibrate)
+            .iterative_refinement_enable(s.iterative_refinement)
             .max_iter(s.max_iter)
             .tol_gap_abs(s.tolerance)
             .tol_gap_rel(s.tolerance)
