@@ -34,7 +34,7 @@ impl Default for TaskGains {
 /// Weights of the QP cost terms (dimensionless relative weights; see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskWeights {
-    /// Weight of the position task, per axis [1/(m/s²)²·unit cost]. Default 1.
+    /// Weight of the position task, per axis [1/(m/s²)²]. Default 1.
     pub position: Real,
     /// Weight of the orientation task, per axis [1/(rad/s²)²]. Default 1.
     pub orientation: Real,
@@ -59,8 +59,7 @@ impl Default for TaskWeights {
 /// null space).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PostureConfig {
-    /// Desired posture [rad], one per joint. Empty: the initial `q` passed to the first
-    /// [`Osc::update`](super::Osc::update) is *not* used; an empty posture means zeros.
+    /// Desired posture [rad], one per joint. Empty: all zeros.
     pub posture: Vec<Real>,
     /// Posture stiffness [1/s²]. Default 25.
     pub stiffness: Real,
