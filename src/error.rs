@@ -23,4 +23,7 @@ pub enum Error {
     /// The plant could not be built (model unsupported, bad configuration or initial state).
     #[error("plant: {0}")]
     Plant(#[from] crate::plant::PlantError),
+    /// The controller configuration is invalid (the message names the field).
+    #[error("controller: {0}")]
+    Osc(#[from] crate::osc::OscError),
 }
