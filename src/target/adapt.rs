@@ -196,7 +196,7 @@ fn hull_excess(workspace: &Workspace, lo: &Vector3<Real>, hi: &Vector3<Real>) ->
 ///
 /// `p_des` must already be inside the workspace (eqn (8), [`Workspace::project`]); it is
 /// projected again defensively. Hot path: does not allocate (the polytope case runs a fixed
-/// 60-step bisection over the faces).
+/// 40-step bisection (λ to 1e-12) over the faces).
 pub fn adapt_target(
     p_des: &Vector3<Real>,
     v_des: &Vector3<Real>,
@@ -287,7 +287,7 @@ pub fn adapt_target(
             }
             // λ = 0 is the brake point at rest: inside by viability (up to 1e-12).
             let (mut ok, mut bad) = (0.0, 1.0);
-            for _ in 0..60 {
+            for _ in 0..40 {
                 let mid = 0.5 * (ok + bad);
                 if candidate(mid).2 <= -NUMERICAL_INSET {
                     ok = mid;
