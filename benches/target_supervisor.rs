@@ -25,7 +25,7 @@ fn inputs() -> Vec<(TargetMeasurement, MotionState)> {
             let s = MotionState {
                 position: Vector3::new(-0.3 + 0.4 * (3.0 * t).sin(), 0.3 * (2.0 * t).cos(), 0.6),
                 velocity: Vector3::new(0.5 * (3.0 * t).cos(), -0.4 * (2.0 * t).sin(), 0.0),
-                acceleration: Vector3::new(-1.0 * (3.0 * t).sin(), 0.5, 0.0),
+                acceleration: Vector3::new(-(3.0 * t).sin(), 0.5, 0.0),
             };
             (m, s)
         })
