@@ -304,6 +304,23 @@ fn targets_and_events_follow_the_policies() {
 }
 
 #[test]
+fn a_non_finite_control_clock_fails_safe() {
+    let mut sup = Supervisor::new(config_with_safe_state(SAFE_POSE));
+    let m = meas(0.0, P, [0.0; 3]);
+    for i in 0..200 {
+        sup.update(
+            i as Real * T,
+            Some(&meas(i as Real * T, P, [0.0; 3])),
+            &rest(),
+        );
+    }
+    assert_eq!(sup.verdict(), Verdict::Tracking);
+    let cmd = sup.update(Real::NAN, Some(&m), &rest());
+    assert_eq!(cmd.verdict, Verdict::Safe(FaultReason::Stale));
+    assert_eq!(cmd.position, Vector3::from(SAFE));
+}
+
+#[test]
 fn outside_targets_are_projected_and_velocity_is_zero_on_the_wall() {
     let stream = Stream::default().frames(0.0, 1.0, 0.005, |_, t| {
         Some(meas(t, [0.5, 0.1, 0.6], [1.0, 0.0, 0.0]))

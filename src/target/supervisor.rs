@@ -277,6 +277,11 @@ impl Supervisor {
         }
         // 2. The watchdog τ, on the control clock.
         let fault = match (new_fault, self.last_arrival) {
+            // A broken control clock cannot run the watchdog: fail safe.
+            _ if !now.is_finite() => {
+                self.good_count = 0;
+                Some(FaultReason::Stale)
+            }
             (Some(r), _) => Some(r),
             (None, None) => Some(FaultReason::NoMeasurement),
             (None, Some(t)) if now - t > self.config.watchdog_timeout + TIME_EPS => {
