@@ -21,7 +21,7 @@ use otg_servo::target::{
 use otg_servo::vision::TargetMeasurement;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use target_common::{StandInOtg, T, meas};
+use target_common::{StandInOtg, T, TestOtg, meas};
 
 const BOX: &str = include_str!("../examples/supervisor.toml");
 const POLY: &str = include_str!("../examples/supervisor_polytope.toml");
@@ -171,7 +171,12 @@ fn eqn4_ok(prev: &MotionState, next: &MotionState, config: &SupervisorConfig) ->
 
 /// `eqn9 = false` is the control: the measured velocity (capped at V_max) goes to the OTG with
 /// the projected position, i.e. eqn (8) alone.
-fn run_suite(base: &str, seed: u64, eqn9: bool) -> Stats {
+fn run_suite<O: TestOtg>(
+    base: &str,
+    seed: u64,
+    eqn9: bool,
+    make: impl Fn(&SupervisorConfig, &MotionState) -> O,
+) -> Stats {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut stats = Stats {
         worst_margin: Real::NEG_INFINITY,
@@ -187,7 +192,7 @@ fn run_suite(base: &str, seed: u64, eqn9: bool) -> Stats {
         let mut config_state = config.clone();
         config_state.initial_state = state;
         let ws: Workspace = config.workspace.clone();
-        let mut otg = StandInOtg::new(&config, &state);
+        let mut otg = make(&config, &state);
         let mut sup = Supervisor::new(config_state);
         let n = (duration / T) as usize;
         for i in 0..n {
@@ -223,12 +228,12 @@ fn run_suite(base: &str, seed: u64, eqn9: bool) -> Stats {
             if excess > 1e-9 {
                 stats.sample_violations += 1;
             }
-            if otg.new_calculation && matches!(ws, Workspace::Box(_)) {
-                let ext = otg.output.trajectory.get_position_extrema();
+            if otg.recalculated() && matches!(ws, Workspace::Box(_)) {
+                let ext = otg.extrema();
                 stats.plan_checks += 1;
                 let mut worst = Real::NEG_INFINITY;
                 for k in 0..3 {
-                    worst = worst.max(lo[k] - ext[k].min).max(ext[k].max - hi[k]);
+                    worst = worst.max(lo[k] - ext[k].0).max(ext[k].1 - hi[k]);
                 }
                 stats.worst_plan_excess = stats.worst_plan_excess.max(worst);
                 if worst > 1e-9 {
@@ -237,38 +242,47 @@ fn run_suite(base: &str, seed: u64, eqn9: bool) -> Stats {
             }
             state = next;
         }
-        stats.peer_failures += otg.failures;
+        stats.peer_failures += otg.failures();
     }
     stats
 }
 
-#[test]
-fn box_workspace_is_never_left() {
-    let s = run_suite(BOX, 0x5eed_0005, true);
-    eprintln!("box: {s:?}");
+fn assert_inside(label: &str, s: &Stats, planned: bool) {
+    eprintln!("{label}: {s:?}");
     assert!(
         s.near_wall > s.cycles / 100 && s.reduced > s.cycles / 100,
-        "walls not exercised: {s:?}"
+        "{label}: walls not exercised: {s:?}"
     );
-    assert_eq!(s.eqn4_violations, 0, "{s:?}");
-    assert_eq!(s.sample_violations, 0, "{s:?}");
-    assert_eq!(s.plan_violations, 0, "{s:?}");
-    assert_eq!(s.non_viable, 0, "{s:?}");
-    assert!(s.worst_margin <= 1e-9);
+    assert_eq!(s.eqn4_violations, 0, "{label}: {s:?}");
+    assert_eq!(s.sample_violations, 0, "{label}: {s:?}");
+    assert_eq!(s.non_viable, 0, "{label}: {s:?}");
+    assert!(s.worst_margin <= 1e-9, "{label}: {s:?}");
+    if planned {
+        assert!(
+            s.plan_checks > 0 && s.plan_violations == 0,
+            "{label}: {s:?}"
+        );
+    }
+}
+
+#[test]
+fn box_workspace_is_never_left() {
+    let seed = 0x5eed_0005;
+    assert_inside(
+        "box, rsruckig",
+        &run_suite(BOX, seed, true, StandInOtg::new),
+        true,
+    );
 }
 
 #[test]
 fn polytope_workspace_is_never_left() {
-    let s = run_suite(POLY, 0x5eed_0105, true);
-    eprintln!("polytope: {s:?}");
-    assert!(
-        s.near_wall > s.cycles / 100 && s.reduced > s.cycles / 100,
-        "walls not exercised: {s:?}"
+    let seed = 0x5eed_0105;
+    assert_inside(
+        "polytope, rsruckig",
+        &run_suite(POLY, seed, true, StandInOtg::new),
+        false,
     );
-    assert_eq!(s.eqn4_violations, 0, "{s:?}");
-    assert_eq!(s.sample_violations, 0, "{s:?}");
-    assert_eq!(s.non_viable, 0, "{s:?}");
-    assert!(s.worst_margin <= 1e-9);
 }
 
 /// The control: with eqn (8) alone (the paper's limiter) the same streams leave the workspace,
@@ -276,7 +290,7 @@ fn polytope_workspace_is_never_left() {
 #[test]
 fn without_eqn9_the_workspace_is_left() {
     for (base, seed) in [(BOX, 0x5eed_0005), (POLY, 0x5eed_0105)] {
-        let s = run_suite(base, seed, false);
+        let s = run_suite(base, seed, false, StandInOtg::new);
         eprintln!("control (eqn (8) only): {s:?}");
         assert!(s.sample_violations > 0 && s.worst_margin > 1e-3, "{s:?}");
     }
@@ -285,6 +299,10 @@ fn without_eqn9_the_workspace_is_left() {
 /// Targets that stay inside and slow: the output converges to them.
 #[test]
 fn converges_to_slow_targets_inside() {
+    converge(StandInOtg::new);
+}
+
+fn converge<O: TestOtg>(make: impl Fn(&SupervisorConfig, &MotionState) -> O) {
     for (base, seed) in [(BOX, 11u64), (POLY, 12u64)] {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         for case in 0..cases().min(12) {
@@ -301,7 +319,7 @@ fn converges_to_slow_targets_inside() {
             let mut cfg = config.clone();
             cfg.initial_state = start;
             let mut sup = Supervisor::new(cfg);
-            let mut otg = StandInOtg::new(&config, &start);
+            let mut otg = make(&config, &start);
             let mut state = start;
             // The target drifts slowly (2 cm/s) towards the goal for 1 s, then stays.
             let first = goal - Vector3::new(0.02, 0.0, 0.0);

@@ -155,3 +155,40 @@ impl StandInOtg {
         }
     }
 }
+
+/// What the end-to-end suites need from an OTG (the peer stand-in or the project's `Otg<3>`).
+pub trait TestOtg {
+    /// One cycle towards `(p, v, 0)`; returns the new state.
+    fn step(&mut self, p: &Vector3<Real>, v: &Vector3<Real>) -> MotionState;
+    /// Whether the last cycle computed a new trajectory.
+    fn recalculated(&self) -> bool;
+    /// Position extrema `(min, max)` of the current trajectory, per axis.
+    fn extrema(&mut self) -> [(Real, Real); 3];
+    /// Duration of the current trajectory [s].
+    fn duration(&self) -> Real;
+    /// Cycles in which the OTG failed or fell back.
+    fn failures(&self) -> u64;
+}
+
+impl TestOtg for StandInOtg {
+    fn step(&mut self, p: &Vector3<Real>, v: &Vector3<Real>) -> MotionState {
+        StandInOtg::step(self, p, v)
+    }
+    fn recalculated(&self) -> bool {
+        self.new_calculation
+    }
+    fn extrema(&mut self) -> [(Real, Real); 3] {
+        let e = self.output.trajectory.get_position_extrema();
+        [
+            (e[0].min, e[0].max),
+            (e[1].min, e[1].max),
+            (e[2].min, e[2].max),
+        ]
+    }
+    fn duration(&self) -> Real {
+        self.output.trajectory.get_duration()
+    }
+    fn failures(&self) -> u64 {
+        self.failures
+    }
+}
