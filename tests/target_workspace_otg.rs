@@ -149,6 +149,7 @@ struct Stats {
     peer_failures: u64,
     non_viable: u64,
     reduced: u64,
+    /// Cycles within 1 mm of the projection margin (where targets are put) of a face.
     near_wall: u64,
 }
 
@@ -221,7 +222,7 @@ fn run_suite<O: TestOtg>(
                 stats.eqn4_violations += 1;
             }
             let excess = ws.max_excess(&next.position);
-            if excess > -1e-3 {
+            if excess > -(config.margin + 1e-3) {
                 stats.near_wall += 1;
             }
             stats.worst_margin = stats.worst_margin.max(excess);
