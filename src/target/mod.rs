@@ -5,6 +5,34 @@
 //! ([`TargetMeasurement`](crate::vision::TargetMeasurement)) and the OTG's current state
 //! ([`MotionState`]) into the OTG target `M_trgt = (P, V, 0)` and a [`Verdict`].
 //!
+//! ```
+//! use nalgebra::Vector3;
+//! use otg_servo::target::{FaultReason, MotionState, Supervisor, SupervisorConfig, Verdict};
+//! use otg_servo::vision::{MeasurementQuality, TargetMeasurement};
+//!
+//! let config = SupervisorConfig::from_toml_str(include_str!("../../examples/supervisor.toml"))?;
+//! let mut supervisor = Supervisor::new(config);
+//! let state = MotionState::at_rest(Vector3::new(-0.45, 0.0, 0.53));
+//! let ball = TargetMeasurement {
+//!     capture_time: 0.0,
+//!     position: Vector3::new(0.5, 0.0, 0.6), // outside the box (x <= 0.2)
+//!     velocity: Vector3::new(1.0, 0.0, 0.0),
+//!     orientation: None,
+//!     valid: true,
+//!     quality: MeasurementQuality::default(),
+//! };
+//! // No measurement yet: the safe state.
+//! let cmd = supervisor.update(0.0, None, &state);
+//! assert_eq!(cmd.verdict, Verdict::Safe(FaultReason::NoMeasurement));
+//! // One good measurement is not enough to resume tracking (hysteresis) ...
+//! let cmd = supervisor.update(0.001, Some(&ball), &state);
+//! assert!(matches!(cmd.verdict, Verdict::Safe(_)));
+//! // ... and the stream stopping trips the watchdog.
+//! let cmd = supervisor.update(0.2, Some(&ball), &state);
+//! assert_eq!(cmd.verdict, Verdict::Safe(FaultReason::Stale));
+//! # Ok::<(), otg_servo::target::TargetError>(())
+//! ```
+//!
 //! # Selection, eqns (5)–(7)
 //!
 //! The vision target `M_trgt◇ = (P◇, V◇, 0)` (eqn (5)) is used only while σ = 1 (eqn (6)).
