@@ -6,7 +6,11 @@ mod cli;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "otg-servo", version, about = "Visual servo control through an on-line trajectory generator")]
+#[command(
+    name = "otg-servo",
+    version,
+    about = "Visual servo control through an on-line trajectory generator"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -16,11 +20,14 @@ struct Cli {
 enum Command {
     /// Print the build's features and stages.
     Info,
+    /// On-line trajectory generator: one JSON input per stdin line, one JSON reply per line.
+    Otg(cli::otg::Args),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Info => cli::info::run(),
+        Command::Otg(args) => cli::otg::run(args),
     }
 }

@@ -1,3 +1,4 @@
 //! Subcommands of the `otg-servo` binary.
 
 pub mod info;
+pub mod otg;
