@@ -30,6 +30,7 @@ impl Brake {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Velocity brake towards `v_max` for the up case (`s = 1`), or mirrored (`s = -1`), in the
 /// mirrored frame where the limits are `v_hi` (to get under), `v_lo` and `a_lo < 0`.
 fn velocity_brake(
@@ -111,7 +112,9 @@ mod tests {
 
     fn inside(v: Real, a: Real) -> bool {
         let rest = v + a * a.abs() / 2.0;
-        v <= 1.0 + 1e-12 && v >= -1.0 - 1e-12 && a.abs() <= 1.0 + 1e-12 && rest.abs() <= 1.0 + 1e-12
+        (-1.0 - 1e-12..=1.0 + 1e-12).contains(&v)
+            && a.abs() <= 1.0 + 1e-12
+            && rest.abs() <= 1.0 + 1e-12
     }
 
     #[test]

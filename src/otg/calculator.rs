@@ -4,7 +4,7 @@
 use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
-use super::step1::{Candidate, PositionProblem, Step1, step1};
+use super::step1::{Candidate, PositionProblem, Step1, end_tolerances, step1};
 use super::step2::step2;
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
@@ -22,10 +22,8 @@ pub enum FallbackKind {
     Brake,
 }
 
-/// Final-state tolerances of a profile (as the peer): position, velocity, acceleration.
+/// Final-position tolerance of a profile (as the peer), plus 1e-12 of the position magnitudes.
 const TOL_P: Real = 1e-8;
-const TOL_V: Real = 1e-8;
-const TOL_A: Real = 1e-10;
 
 /// Per-DOF work of one calculation.
 #[derive(Clone, Copy, Debug, Default)]
@@ -67,26 +65,17 @@ fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) ->
         p.brake_count += 1;
     }
     let (pe, ve, ae) = p.end();
-    let pos_ok = pf.is_none_or(|pf| (pe - pf).abs() <= TOL_P);
+    let (tv, ta) = end_tolerances(lim, p.duration());
+    let pos_ok = pf.is_none_or(|pf| (pe - pf).abs() <= TOL_P + 1e-12 * p.p[0].abs().max(pf.abs()));
     pos_ok
-        && (ve - vf).abs() <= TOL_V
-        && (ae - af).abs() <= TOL_A
+        && (ve - vf).abs() <= tv
+        && (ae - af).abs() <= ta
         && if pf.is_some() {
             p.within_limits(lim.v_min, lim.v_max, lim.a_min, lim.a_max)
         } else {
             // The velocity interface limits the acceleration only (as the peer).
             p.within_limits(Real::NEG_INFINITY, Real::INFINITY, lim.a_min, lim.a_max)
         }
-}
-
-/// Snaps the last state onto the target (removes rounding residue below the tolerances).
-fn snap(p: &mut Profile, pf: Option<Real>, vf: Real, af: Real) {
-    let k = p.count;
-    if let Some(pf) = pf {
-        p.p[k] = pf;
-    }
-    p.v[k] = vf;
-    p.a[k] = af;
 }
 
 /// A braking profile: from the start state to rest at full jerk (the fallback).
@@ -157,7 +146,6 @@ fn build_dof<const N: usize>(
         if !valid(&mut prof, &lim, pf, vf, af) {
             return None;
         }
-        snap(&mut prof, pf, vf, af);
     } else if let Some(tr) = d.vel {
         let tr2 = if own {
             tr
@@ -169,7 +157,6 @@ fn build_dof<const N: usize>(
         if !valid(&mut prof, &lim, None, vf, af) {
             return None;
         }
-        snap(&mut prof, None, vf, af);
     } else {
         return None;
     }
@@ -213,6 +200,7 @@ pub(crate) fn calculate<const N: usize>(
                 vf,
                 af,
                 dp: inp.target_position[i] - pb_,
+                p_tol: TOL_P + 1e-12 * p0.abs().max(inp.target_position[i].abs()),
                 lim,
             };
             d.problem = Some(pb);
@@ -356,15 +344,17 @@ fn phase<const N: usize>(inp: &OtgInput<N>, plans: &[DofPlan; N], traj: &mut Tra
             inp.current_velocity[i],
             inp.current_acceleration[i],
         );
+        let lim = inp.limits(i);
+        if k.abs() * inp.max_jerk[r] > lim.j_max * (1.0 + 1e-12) {
+            return;
+        }
         for s in 0..refp.count {
             p.push(k * refp.j[s], refp.t[s + 1] - refp.t[s]);
         }
-        let lim = inp.limits(i);
         let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
         if !valid(&mut p, &lim, Some(inp.target_position[i]), vf, af) {
             return;
         }
-        snap(&mut p, Some(inp.target_position[i]), vf, af);
         out[i] = p;
     }
     traj.profiles = out;

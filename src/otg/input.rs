@@ -358,8 +358,10 @@ mod tests {
 
     #[test]
     fn min_above_max_and_bad_target() {
-        let mut inp = OtgInput::<2>::default();
-        inp.min_velocity = Some([-1.0, 0.5]);
+        let mut inp = OtgInput::<2> {
+            min_velocity: Some([-1.0, 0.5]),
+            ..Default::default()
+        };
         assert_eq!(inp.validate().unwrap_err().field, InputField::MinVelocity);
         inp.min_velocity = None;
         inp.target_velocity[1] = 1.5;

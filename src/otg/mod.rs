@@ -52,6 +52,9 @@
 //! start or target acceleration) are not part of the family; such inputs may get a slightly
 //! longer duration than the peer's.
 
+// Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
+#![allow(clippy::needless_range_loop)]
+
 mod brake;
 mod calculator;
 mod input;

@@ -205,7 +205,6 @@ fn timing() {
         }
         let stats = |v: &mut Vec<Real>| {
             v.sort_by(|a, b| a.total_cmp(b));
-            let mean = v.iter().sum::<Real>() / v.len() as Real;
             (v[v.len() / 2], v[v.len() * 99 / 100], v[v.len() - 1])
         };
         let (o, t) = (stats(&mut ours), stats(&mut theirs));

@@ -33,6 +33,8 @@ pub(crate) struct PositionProblem {
     /// Displacement still to go after the brake [unit].
     pub dp: Real,
     pub lim: Limits,
+    /// Final-position tolerance [unit]: 1e-8 plus 1e-12 of the position magnitudes.
+    pub p_tol: Real,
 }
 
 /// Which family a candidate belongs to.
@@ -95,6 +97,7 @@ impl PositionProblem {
             vf: self.v0,
             af: -self.a0,
             dp: self.dp,
+            p_tol: self.p_tol,
             lim: Limits {
                 a_max: -l.a_min,
                 a_min: -l.a_max,
@@ -414,10 +417,21 @@ pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
     }
     let (pe, ve, ae) = p.end();
     let l = &pb.lim;
-    (pe - pb.dp).abs() < SNAP_POSITION
-        && (ve - pb.vf).abs() < SNAP_VELOCITY
-        && (ae - pb.af).abs() < SNAP_ACCELERATION
+    let (tv, ta) = end_tolerances(l, p.duration());
+    (pe - pb.dp).abs() < pb.p_tol
+        && (ve - pb.vf).abs() < tv
+        && (ae - pb.af).abs() < ta
         && p.within_limits(l.v_min, l.v_max, l.a_min, l.a_max)
+}
+
+/// Final velocity and acceleration tolerances of a profile of duration `t`: those of the peer
+/// (1e-8, 1e-10) plus the rounding that integrating the jerk over `t` accumulates.
+pub(crate) fn end_tolerances(l: &Limits, t: Real) -> (Real, Real) {
+    let a_scale = l.a_max.max(-l.a_min);
+    (
+        SNAP_VELOCITY + 4.0 * Real::EPSILON * a_scale * t,
+        SNAP_ACCELERATION + 4.0 * Real::EPSILON * l.j_max * t,
+    )
 }
 
 /// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
@@ -523,6 +537,7 @@ mod tests {
             af: 0.0,
             dp: 1.0,
             lim: unit(),
+            p_tol: 1e-8,
         };
         let s = step1(&pb).unwrap();
         assert!((s.t_min() - 3.174_802_103_9).abs() < 1e-9, "{}", s.t_min());
@@ -538,6 +553,7 @@ mod tests {
             af: 0.0,
             dp: 10.0,
             lim: unit(),
+            p_tol: 1e-8,
         };
         let s = step1(&pb).unwrap();
         assert!((s.t_min() - 12.0).abs() < 1e-12, "{}", s.t_min());

@@ -260,6 +260,7 @@ mod tests {
             vf: 0.0,
             af: 0.0,
             dp: 1.0,
+            p_tol: 1e-8,
             lim: Limits {
                 v_max: 1.0,
                 v_min: -1.0,
