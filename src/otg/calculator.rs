@@ -291,6 +291,17 @@ pub(crate) fn calculate<const N: usize>(
                 &lim,
             )
         });
+        // No NaN or infinity ever leaves the calculator: brake instead.
+        let (pe, ve, ae) = out[i].end();
+        if !(pe.is_finite() && ve.is_finite() && ae.is_finite() && out[i].duration().is_finite()) {
+            fallback = Some(FallbackKind::Brake);
+            out[i] = brake_to_rest(
+                inp.current_position[i],
+                inp.current_velocity[i],
+                inp.current_acceleration[i],
+                &inp.limits(i),
+            );
+        }
         duration = duration.max(out[i].duration());
     }
     traj.profiles = out;

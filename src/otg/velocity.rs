@@ -73,9 +73,15 @@ pub(crate) fn velocity_step2(
         let lim = if s > 0.0 { l.a_max } else { -l.a_min };
         let bsum = jm * t + b0 + bf;
         let c = 0.5 * (b0 * b0 + bf * bf) + jm * w;
-        let disc = bsum * bsum - 4.0 * c;
+        let mut disc = bsum * bsum - 4.0 * c;
         if disc < 0.0 {
-            continue;
+            // At the left end of the feasible durations the root is double: keep rounding-level
+            // negative discriminants.
+            if disc > -1e-12 * (bsum * bsum + 4.0 * c.abs()) {
+                disc = 0.0;
+            } else {
+                continue;
+            }
         }
         let sq = disc.sqrt();
         for bp in [0.5 * (bsum - sq), 0.5 * (bsum + sq)] {
