@@ -123,6 +123,11 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
     best.is_finite().then_some(best)
 }
 
+/// Whether a synchronized profile really lasts `t` (its own time-optimal one always does).
+fn lasts(p: &Profile, t: Real, own: bool) -> bool {
+    own || (p.duration() - t).abs() <= 1e-10 * t.max(1.0)
+}
+
 /// The profile of DOF `i` with duration `t_i` (its own time-optimal one when `t_i` is its
 /// minimal duration); `None` if no valid profile was found.
 fn build_dof<const N: usize>(
@@ -143,7 +148,7 @@ fn build_dof<const N: usize>(
             step2(&pb, &s1, t_i - d.brake)?
         };
         push_candidate(&mut prof, &pb, &c);
-        if !valid(&mut prof, &lim, pf, vf, af) {
+        if !valid(&mut prof, &lim, pf, vf, af) || !lasts(&prof, t_i, own) {
             return None;
         }
     } else if let Some(tr) = d.vel {
@@ -154,7 +159,7 @@ fn build_dof<const N: usize>(
             velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)?
         };
         push_transition(&mut prof, &tr2);
-        if !valid(&mut prof, &lim, None, vf, af) {
+        if !valid(&mut prof, &lim, None, vf, af) || !lasts(&prof, t_i, own) {
             return None;
         }
     } else {
