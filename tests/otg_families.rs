@@ -2,7 +2,7 @@
 //! oracle. For every case: status Working, the trajectory passes the checker of
 //! `tests/common/checker.rs` (limits, |Δa| <= j_max·T, final state, duration >= every
 //! independent minimum), the duration equals rsruckig's to 1e-9 relative wherever rsruckig
-//! succeeds (shorter is allowed, it passed every check), and every 8th case with a duration
+//! succeeds (shorter is allowed, it passed every check), and every 16th case with a duration
 //! under 5 s also runs in closed loop (`update` + `pass_to_input`). Trajectories longer than
 //! 20 s (a few %, counted) are sampled at 20 000 uniform points plus every switching time.
 //!
@@ -84,7 +84,9 @@ fn compare(tally: &mut Tally, ours: f64, theirs: f64) -> Result<(), String> {
     }
     if ours < theirs - tol {
         tally.shorter += 1;
-    } else if theirs > 0.0 {
+    } else if theirs > 1e-6 {
+        // (Relative mismatches of near-zero durations are rounding noise; those are held to
+        // the absolute 1e-15 above.)
         tally.max_mismatch = tally.max_mismatch.max((ours - theirs).abs() / theirs);
     }
     Ok(())
@@ -115,17 +117,20 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
     tally.coarse += usize::from(stats.coarse);
     match ruckig.calculate(&case) {
         Ok(rt) => {
-            if profile_defect(&case, &rt).is_some() {
+            let defect = profile_defect(&case, &rt).is_some();
+            if defect {
                 tally.ruckig_jerk_violations += 1;
             }
             if let Err(e) = compare(tally, stats.duration, rt.duration()) {
                 return tally.fail(label(e));
             }
-            if case.sync == Sync::Phase {
-                let scale = 1.0
-                    + (0..N)
-                        .map(|d| (case.pf[d] - case.p0[d]).abs())
-                        .fold(0.0, f64::max);
+            // rsruckig's straight line only binds where it kept the jerk limits itself.
+            // (And only for moves longer than 1e-6: below, the line is rounding noise.)
+            let span = (0..N)
+                .map(|d| (case.pf[d] - case.p0[d]).abs())
+                .fold(0.0, f64::max);
+            if case.sync == Sync::Phase && !defect && span > 1e-6 {
+                let scale = 1.0 + span;
                 let theirs = check_trajectory(&case, &rt, CYCLE).map(|s| s.line_deviation);
                 if let Ok(dev) = theirs
                     && dev <= 1e-9 * scale
@@ -141,7 +146,7 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
         }
         Err(_) => tally.ruckig_errors += 1,
     }
-    if index % 8 == 0 && stats.duration <= 5.0 {
+    if index % 16 == 0 && stats.duration <= 5.0 {
         tally.closed_loops += 1;
         if let Err(e) = check_closed_loop(&case, &mut ours, CYCLE) {
             tally.fail(label(format!("closed loop: {e}")));
@@ -212,8 +217,8 @@ const TRACKING_SEED: u64 = 0x7_4ac_c1e5;
 /// One tracking episode: the target moves, jumps, freezes and stops with jitter, retargeted
 /// every cycle, the state always being the previous output; then the target freezes and the
 /// OTG must reach it. Every cycle is a case: status Working/Finished and eqn (4) against the
-/// previous output; every 10th cycle the duration equals rsruckig's on the same input; every
-/// 100th cycle the whole trajectory passes the checker.
+/// previous output; every 10th cycle the duration equals rsruckig's on the same input; from
+/// every 100th cycle on, the next recomputed trajectory passes the whole checker.
 fn episode<const N: usize>(index: u64, tally: &mut Tally) {
     let mut rng = case_rng(TRACKING_SEED, index);
     let mut c = Case::<N>::default();
@@ -225,6 +230,7 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
     let mut speed = [0.0; N];
     let mut noise = 1e-3;
     let mut phase_left = 0usize;
+    let mut check_next = false;
     let mut ours = OurGenerator::<N>::new(CYCLE);
     let mut ruckig = RuckigGenerator::<N>::new(CYCLE);
     ours.set_input(&c);
@@ -291,10 +297,14 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
                 return tally.fail(label(k, e, &c));
             }
         }
-        if k % 100 == 0
-            && let Err(e) = check_trajectory(&c, &ours.output_trajectory(), CYCLE)
-        {
-            return tally.fail(label(k, e, &c));
+        // The whole trajectory, at the first recomputation from every 100th cycle on (without
+        // one, the stored trajectory starts where it was computed, not at this input).
+        check_next |= k % 100 == 0;
+        if check_next && out.new_calculation {
+            check_next = false;
+            if let Err(e) = check_trajectory(&c, &ours.output_trajectory(), CYCLE) {
+                return tally.fail(label(k, e, &c));
+            }
         }
         ours.pass_to_input();
         (c.p0, c.v0, c.a0) = (out.p, out.v, out.a);

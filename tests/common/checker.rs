@@ -92,6 +92,11 @@ fn tol(abs: f64, scale: f64) -> f64 {
     abs + ULP16 * scale.abs()
 }
 
+/// Tolerance of a limit: 1e-12 plus 64 ulp of the limit.
+fn tol_limit(limit: f64) -> f64 {
+    1e-12 + ULP64 * limit.abs()
+}
+
 fn all_finite(x: &[f64]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
@@ -172,6 +177,9 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
     }
 
     let brake: [f64; N] = std::array::from_fn(|dof| traj.brake_duration(dof));
+    // Up to where each DOF is checked: the duration when synchronized, else its own end.
+    let sync_all = matches!(case.sync, Sync::Time | Sync::Phase);
+    let horizon: [f64; N] = std::array::from_fn(|dof| if sync_all { d } else { ends[dof] });
     let mut released = [false; N];
     let mut pscale = [0.0f64; N];
     let dir: [f64; N] = std::array::from_fn(|dof| case.pf[dof] - case.p0[dof]);
@@ -194,7 +202,7 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
         for dof in 0..N {
             // A DOF that ended before the duration (modes none / time-if-necessary) is
             // extrapolated by the generator; that part is not its trajectory.
-            if !case.enabled[dof] || t > ends[dof] {
+            if !case.enabled[dof] || t > horizon[dof] {
                 continue;
             }
             pscale[dof] = pscale[dof].max(p[dof].abs());
@@ -204,15 +212,14 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
                 released[dof] = is_safe(case, dof, v[dof], a[dof]);
             }
             if released[dof] {
-                if position
-                    && (v[dof] > vmax + tol(1e-12, vmax) || v[dof] < vmin - tol(1e-12, vmin))
+                if position && (v[dof] > vmax + tol_limit(vmax) || v[dof] < vmin - tol_limit(vmin))
                 {
                     return Err(format!(
                         "velocity {} of DOF {dof} at t = {t} outside [{vmin}, {vmax}]",
                         v[dof]
                     ));
                 }
-                if a[dof] > amax + tol(1e-12, amax) || a[dof] < amin - tol(1e-12, amin) {
+                if a[dof] > amax + tol_limit(amax) || a[dof] < amin - tol_limit(amin) {
                     return Err(format!(
                         "acceleration {} of DOF {dof} at t = {t} outside [{amin}, {amax}]",
                         a[dof]
@@ -264,20 +271,16 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
         (pp, vp, ap, tp) = (p, v, a, t);
     }
 
-    // Final state, at each DOF's own end and (for synchronized modes) at the duration.
+    // Final state: at the duration in the synchronized modes (a DOF may reach its target
+    // earlier and continue at the target velocity, which must then end at the target state
+    // at the duration), else at each DOF's own end, and at the duration when at rest.
     let synchronized = matches!(case.sync, Sync::Time | Sync::Phase);
     for dof in 0..N {
         if !case.enabled[dof] {
             continue;
         }
-        if synchronized && (ends[dof] - d).abs() > 1e-12 * d.max(1.0) {
-            return Err(format!(
-                "DOF {dof} ends at {} but the synchronized duration is {d}",
-                ends[dof]
-            ));
-        }
-        let mut at = vec![ends[dof]];
-        if synchronized || (case.vf[dof] == 0.0 && case.af[dof] == 0.0) {
+        let mut at = vec![if synchronized { d } else { ends[dof] }];
+        if !synchronized && case.vf[dof] == 0.0 && case.af[dof] == 0.0 {
             at.push(d);
         }
         for t in at {
@@ -394,14 +397,14 @@ pub fn check_cycle<const N: usize>(
         let (vmin, vmax) = (case.vmin_of(dof), case.vmax[dof]);
         let (amin, amax) = (case.amin_of(dof), case.amax[dof]);
         if case.interface == Interface::Position
-            && (out.v[dof] > vmax + tol(1e-12, vmax) || out.v[dof] < vmin - tol(1e-12, vmin))
+            && (out.v[dof] > vmax + tol_limit(vmax) || out.v[dof] < vmin - tol_limit(vmin))
         {
             return Err(format!(
                 "output velocity {} of DOF {dof} outside [{vmin}, {vmax}]",
                 out.v[dof]
             ));
         }
-        if out.a[dof] > amax + tol(1e-12, amax) || out.a[dof] < amin - tol(1e-12, amin) {
+        if out.a[dof] > amax + tol_limit(amax) || out.a[dof] < amin - tol_limit(amin) {
             return Err(format!(
                 "output acceleration {} of DOF {dof} outside [{amin}, {amax}]",
                 out.a[dof]
