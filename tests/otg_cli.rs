@@ -178,7 +178,7 @@ fn the_tool_agrees_with_the_library() {
         let case: common::case::Case<N> = family.draw(&mut rng);
         let mut g = OurGenerator::<N>::new(CYCLE);
         if let Ok(t) = g.calculate(&case) {
-            lines.push_str(&case.to_json());
+            lines.push_str(&case.json_line());
             lines.push('\n');
             want.push((t.duration(), t.independent_min_durations().to_vec()));
         }

@@ -101,7 +101,7 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
         format!(
             "{} case {index} ({N} DOF): {msg}\n    input: {}",
             family.name(),
-            case.to_json()
+            case.json_line()
         )
     };
     let mut ours = OurGenerator::<N>::new(CYCLE);
@@ -146,7 +146,7 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
         }
         Err(_) => tally.ruckig_errors += 1,
     }
-    if index % 16 == 0 && stats.duration <= 5.0 {
+    if index.is_multiple_of(16) && stats.duration <= 5.0 {
         tally.closed_loops += 1;
         if let Err(e) = check_closed_loop(&case, &mut ours, CYCLE) {
             tally.fail(label(format!("closed loop: {e}")));
@@ -212,7 +212,7 @@ fn family_phase() {
 
 /// Cycles per tracking episode (before the final freeze).
 const EPISODE: usize = 1000;
-const TRACKING_SEED: u64 = 0x7_4ac_c1e5;
+const TRACKING_SEED: u64 = 0x74ac_c1e5;
 
 /// One tracking episode: the target moves, jumps, freezes and stops with jitter, retargeted
 /// every cycle, the state always being the previous output; then the target freezes and the
@@ -238,7 +238,7 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
     let label = |k: usize, msg: String, c: &Case<N>| {
         format!(
             "tracking episode {index} ({N} DOF) cycle {k}: {msg}\n    input: {}",
-            c.to_json()
+            c.json_line()
         )
     };
     for k in 0..EPISODE {
@@ -283,7 +283,7 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
         if let Err(e) = check_cycle(&c, &c.a0, &out, CYCLE, &all) {
             return tally.fail(label(k, e, &c));
         }
-        if k % 10 == 0
+        if k.is_multiple_of(10)
             && let Ok(rt) = ruckig.calculate(&c)
         {
             // Without a new calculation the OTG continues on its stored trajectory: compare
@@ -299,7 +299,7 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
         }
         // The whole trajectory, at the first recomputation from every 100th cycle on (without
         // one, the stored trajectory starts where it was computed, not at this input).
-        check_next |= k % 100 == 0;
+        check_next |= k.is_multiple_of(100);
         if check_next && out.new_calculation {
             check_next = false;
             if let Err(e) = check_trajectory(&c, &ours.output_trajectory(), CYCLE) {

@@ -48,7 +48,7 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
             tally.first_failure = Some(format!(
                 "{} case {index} ({N} DOF): {msg}\n  input: {}",
                 family.name(),
-                case.to_json()
+                case.json_line()
             ));
         }
     };
@@ -60,7 +60,7 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
         }
         Err(e) => fail(e),
     }
-    if index % 8 == 0 && traj.duration() <= 5.0 {
+    if index.is_multiple_of(8) && traj.duration() <= 5.0 {
         tally.closed_loops += 1;
         if let Err(e) = check_closed_loop(&case, &mut g, CYCLE) {
             fail(format!("closed loop: {e}"));

@@ -84,7 +84,7 @@ impl<const N: usize> Case<N> {
     }
 
     /// The case as one line of `otg-servo otg` input (the reproducer format of every report).
-    pub fn to_json(&self) -> String {
+    pub fn json_line(&self) -> String {
         let mut v = json!({
             "current_position": &self.p0[..],
             "current_velocity": &self.v0[..],

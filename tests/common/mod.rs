@@ -4,6 +4,8 @@
 //!
 //! Every suite that uses this module compiles all of it, so unused items are expected.
 #![allow(dead_code)]
+// Per-DOF loops index several arrays at once; iterators over one of them read worse.
+#![allow(clippy::needless_range_loop)]
 
 pub mod case;
 pub mod checker;
