@@ -406,7 +406,7 @@ const SNAP_VELOCITY: Real = 1e-8;
 const SNAP_ACCELERATION: Real = 1e-10;
 
 /// Grid points per parameter range of the head / tail families.
-const TURN_SAMPLES: usize = 8;
+const TURN_SAMPLES: usize = 4;
 
 /// Whether the candidate, built from rest at 0, ends at the target within the limits.
 pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
