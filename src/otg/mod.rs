@@ -46,11 +46,28 @@
 //! ## Disabled DOFs
 //! A DOF with `enabled[i] == false` continues from its current state with zero jerk.
 //!
-//! ## Known limits of the profile family
-//! Profiles whose acceleration turns without passing through zero between the two halves
-//! (Ruckig's UDUD profiles with a non-zero turning acceleration, possible only with a non-zero
-//! start or target acceleration) are not part of the family; such inputs may get a slightly
-//! longer duration than the peer's.
+//! ## Profile families
+//! - *Peak*: half 1 to a peak velocity at zero acceleration, cruise, half 2 (every profile
+//!   whose acceleration crosses zero between the halves, and the cruises at the limits).
+//! - *Head* / *Tail*: a first (last) jerk segment to a turning acceleration, a plateau there,
+//!   and a time-optimal transition (profiles whose acceleration turns without crossing zero).
+//! - *Snap*: near-degenerate inputs (nothing, the acceleration change alone, or the velocity
+//!   transition alone, when that already ends within the final-state tolerances
+//!   1e-8 / 1e-8 / 1e-10, as the peer accepts).
+//!
+//! Synchronization tries durations in increasing order (the largest minimal duration, then
+//! every DOF's step-1 candidate durations and blocked-interval ends, and for the velocity
+//! interface the left ends of its feasible duration intervals) and keeps the first one for
+//! which every synchronized DOF has a valid profile of exactly that duration.
+//!
+//! ## Known limits
+//! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau and
+//!   the snapped profiles, but not every profile shape of the peer's step 2 (e.g. two plateaus
+//!   below the limits around a turn): on ~0.05 % of multi-DOF inputs with a moving target the
+//!   synchronized duration is longer than the peer's, or a DOF falls back to
+//!   [`FallbackKind::Unsynchronized`].
+//! - Speed: the root finding samples each smooth piece of the displacement on a small fixed
+//!   grid; this is robust but about 2–3× slower than rsruckig's closed forms.
 
 // Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
 #![allow(clippy::needless_range_loop)]
