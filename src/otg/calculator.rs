@@ -238,10 +238,6 @@ pub(crate) fn calculate<const N: usize>(
     for i in 0..N {
         traj.independent[i] = plans[i].t_min;
     }
-    let own_t = |i: usize| match inp.minimum_duration {
-        Some(m) if m > plans[i].t_min => m,
-        _ => plans[i].t_min,
-    };
     let mut t_sync = lower;
     let mut synced = false;
     let mut out = [Profile::default(); N];
@@ -284,7 +280,9 @@ pub(crate) fn calculate<const N: usize>(
                 build_dof(inp, i, d, d.t_min)
             })
         } else {
-            build_dof(inp, i, d, own_t(i))
+            // Not synchronized: its own time-optimal profile (as the peer; a minimum duration
+            // only lengthens the trajectory).
+            build_dof(inp, i, d, d.t_min)
         };
         out[i] = prof.unwrap_or_else(|| {
             fallback = Some(FallbackKind::Brake);
@@ -308,6 +306,9 @@ pub(crate) fn calculate<const N: usize>(
             );
         }
         duration = duration.max(out[i].duration());
+    }
+    if let Some(m) = inp.minimum_duration {
+        duration = duration.max(m);
     }
     traj.profiles = out;
     traj.duration = duration;
