@@ -49,6 +49,8 @@ enum Command {
         #[arg(required = true)]
         images: Vec<std::path::PathBuf>,
     },
+    /// On-line trajectory generator: one JSON input per stdin line, one JSON reply per line.
+    Otg(cli::otg::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -60,5 +62,6 @@ fn main() -> anyhow::Result<()> {
         Command::LearnModel { image, mask, out } => cli::vision::learn_model(&image, &mask, &out),
         #[cfg(feature = "vision")]
         Command::Track { rig, model, images } => cli::vision::track(&rig, &model, &images),
+        Command::Otg(args) => cli::otg::run(args),
     }
 }

@@ -4,3 +4,4 @@ pub mod dynamics;
 pub mod info;
 #[cfg(feature = "vision")]
 pub mod vision;
+pub mod otg;

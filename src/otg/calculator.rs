@@ -4,7 +4,7 @@
 use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
-use super::step1::{Candidate, PositionProblem, Step1, step1};
+use super::step1::{Candidate, PositionProblem, Step1, end_tolerances, step1};
 use super::step2::step2;
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
@@ -22,10 +22,8 @@ pub enum FallbackKind {
     Brake,
 }
 
-/// Final-state tolerances of a profile (as the peer): position, velocity, acceleration.
+/// Final-position tolerance of a profile (as the peer), plus 1e-12 of the position magnitudes.
 const TOL_P: Real = 1e-8;
-const TOL_V: Real = 1e-8;
-const TOL_A: Real = 1e-10;
 
 /// Per-DOF work of one calculation.
 #[derive(Clone, Copy, Debug, Default)]
@@ -67,26 +65,17 @@ fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) ->
         p.brake_count += 1;
     }
     let (pe, ve, ae) = p.end();
-    let pos_ok = pf.is_none_or(|pf| (pe - pf).abs() <= TOL_P);
+    let (tv, ta) = end_tolerances(lim, p.duration());
+    let pos_ok = pf.is_none_or(|pf| (pe - pf).abs() <= TOL_P + 1e-12 * p.p[0].abs().max(pf.abs()));
     pos_ok
-        && (ve - vf).abs() <= TOL_V
-        && (ae - af).abs() <= TOL_A
+        && (ve - vf).abs() <= tv
+        && (ae - af).abs() <= ta
         && if pf.is_some() {
             p.within_limits(lim.v_min, lim.v_max, lim.a_min, lim.a_max)
         } else {
             // The velocity interface limits the acceleration only (as the peer).
             p.within_limits(Real::NEG_INFINITY, Real::INFINITY, lim.a_min, lim.a_max)
         }
-}
-
-/// Snaps the last state onto the target (removes rounding residue below the tolerances).
-fn snap(p: &mut Profile, pf: Option<Real>, vf: Real, af: Real) {
-    let k = p.count;
-    if let Some(pf) = pf {
-        p.p[k] = pf;
-    }
-    p.v[k] = vf;
-    p.a[k] = af;
 }
 
 /// A braking profile: from the start state to rest at full jerk (the fallback).
@@ -134,6 +123,11 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
     best.is_finite().then_some(best)
 }
 
+/// Whether a synchronized profile really lasts `t` (its own time-optimal one always does).
+fn lasts(p: &Profile, t: Real, own: bool) -> bool {
+    own || (p.duration() - t).abs() <= 1e-10 * t.max(1.0)
+}
+
 /// The profile of DOF `i` with duration `t_i` (its own time-optimal one when `t_i` is its
 /// minimal duration); `None` if no valid profile was found.
 fn build_dof<const N: usize>(
@@ -154,10 +148,9 @@ fn build_dof<const N: usize>(
             step2(&pb, &s1, t_i - d.brake)?
         };
         push_candidate(&mut prof, &pb, &c);
-        if !valid(&mut prof, &lim, pf, vf, af) {
+        if !valid(&mut prof, &lim, pf, vf, af) || !lasts(&prof, t_i, own) {
             return None;
         }
-        snap(&mut prof, pf, vf, af);
     } else if let Some(tr) = d.vel {
         let tr2 = if own {
             tr
@@ -166,10 +159,9 @@ fn build_dof<const N: usize>(
             velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)?
         };
         push_transition(&mut prof, &tr2);
-        if !valid(&mut prof, &lim, None, vf, af) {
+        if !valid(&mut prof, &lim, None, vf, af) || !lasts(&prof, t_i, own) {
             return None;
         }
-        snap(&mut prof, None, vf, af);
     } else {
         return None;
     }
@@ -213,6 +205,7 @@ pub(crate) fn calculate<const N: usize>(
                 vf,
                 af,
                 dp: inp.target_position[i] - pb_,
+                p_tol: TOL_P + 1e-12 * p0.abs().max(inp.target_position[i].abs()),
                 lim,
             };
             d.problem = Some(pb);
@@ -245,10 +238,6 @@ pub(crate) fn calculate<const N: usize>(
     for i in 0..N {
         traj.independent[i] = plans[i].t_min;
     }
-    let own_t = |i: usize| match inp.minimum_duration {
-        Some(m) if m > plans[i].t_min => m,
-        _ => plans[i].t_min,
-    };
     let mut t_sync = lower;
     let mut synced = false;
     let mut out = [Profile::default(); N];
@@ -291,7 +280,9 @@ pub(crate) fn calculate<const N: usize>(
                 build_dof(inp, i, d, d.t_min)
             })
         } else {
-            build_dof(inp, i, d, own_t(i))
+            // Not synchronized: its own time-optimal profile (as the peer; a minimum duration
+            // only lengthens the trajectory).
+            build_dof(inp, i, d, d.t_min)
         };
         out[i] = prof.unwrap_or_else(|| {
             fallback = Some(FallbackKind::Brake);
@@ -303,7 +294,21 @@ pub(crate) fn calculate<const N: usize>(
                 &lim,
             )
         });
+        // No NaN or infinity ever leaves the calculator: brake instead.
+        let (pe, ve, ae) = out[i].end();
+        if !(pe.is_finite() && ve.is_finite() && ae.is_finite() && out[i].duration().is_finite()) {
+            fallback = Some(FallbackKind::Brake);
+            out[i] = brake_to_rest(
+                inp.current_position[i],
+                inp.current_velocity[i],
+                inp.current_acceleration[i],
+                &inp.limits(i),
+            );
+        }
         duration = duration.max(out[i].duration());
+    }
+    if let Some(m) = inp.minimum_duration {
+        duration = duration.max(m);
     }
     traj.profiles = out;
     traj.duration = duration;
@@ -356,15 +361,17 @@ fn phase<const N: usize>(inp: &OtgInput<N>, plans: &[DofPlan; N], traj: &mut Tra
             inp.current_velocity[i],
             inp.current_acceleration[i],
         );
+        let lim = inp.limits(i);
+        if k.abs() * inp.max_jerk[r] > lim.j_max * (1.0 + 1e-12) {
+            return;
+        }
         for s in 0..refp.count {
             p.push(k * refp.j[s], refp.t[s + 1] - refp.t[s]);
         }
-        let lim = inp.limits(i);
         let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
         if !valid(&mut p, &lim, Some(inp.target_position[i]), vf, af) {
             return;
         }
-        snap(&mut p, Some(inp.target_position[i]), vf, af);
         out[i] = p;
     }
     traj.profiles = out;
