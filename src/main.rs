@@ -51,6 +51,8 @@ enum Command {
     },
     /// On-line trajectory generator: one JSON input per stdin line, one JSON reply per line.
     Otg(cli::otg::Args),
+    /// Replay a target-measurement stream through the supervisor and the OTG (JSON lines).
+    Filter(cli::filter::FilterArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -63,5 +65,6 @@ fn main() -> anyhow::Result<()> {
         #[cfg(feature = "vision")]
         Command::Track { rig, model, images } => cli::vision::track(&rig, &model, &images),
         Command::Otg(args) => cli::otg::run(args),
+        Command::Filter(args) => cli::filter::run(&args),
     }
 }

@@ -12,13 +12,18 @@ use otg_servo::Real;
 use otg_servo::target::{
     FaultReason, MotionState, SafeStatePolicy, Supervisor, SupervisorConfig, Verdict,
 };
-use target_common::{StandInOtg, Stream, T, meas};
+use target_common::{ProjectOtg, StandInOtg, Stream, T, TestOtg, meas};
 
 const EXAMPLE: &str = include_str!("../examples/supervisor.toml");
 const SAFE_MM: [Real; 3] = [-449.718, 0.000, 531.362];
 
 #[test]
 fn verdict_switches_at_the_timeout_and_the_safe_pose_is_reached_as_predicted() {
+    watchdog_with("otg", ProjectOtg::new);
+    watchdog_with("rsruckig", StandInOtg::new);
+}
+
+fn watchdog_with<O: TestOtg>(label: &str, make: impl Fn(&SupervisorConfig, &MotionState) -> O) {
     let config = SupervisorConfig::from_toml_str(EXAMPLE).unwrap();
     let timeout = config.watchdog_timeout;
     let safe = Vector3::from(SAFE_MM) / 1000.0;
@@ -32,7 +37,7 @@ fn verdict_switches_at_the_timeout_and_the_safe_pose_is_reached_as_predicted() {
         let handed = stream.items.last().map(|(t, _)| *t).unwrap();
         let last_arrival = (handed / T - 1e-9).ceil() * T;
         let start = MotionState::at_rest(safe);
-        let mut otg = StandInOtg::new(&config, &start);
+        let mut otg = make(&config, &start);
         let mut sup = Supervisor::new(config.clone());
         let mut state = start;
         let mut switch = None;
@@ -45,9 +50,9 @@ fn verdict_switches_at_the_timeout_and_the_safe_pose_is_reached_as_predicted() {
             if now > 1.0 && switch.is_none() && cmd.verdict == Verdict::Safe(FaultReason::Stale) {
                 switch = Some(now);
                 // The trajectory computed in this cycle ends at the safe pose at rest.
-                assert!(otg.new_calculation);
+                assert!(otg.recalculated());
                 assert_eq!(cmd.position, safe);
-                predicted_arrival = Some(now - T + otg.output.trajectory.get_duration());
+                predicted_arrival = Some(now - T + otg.duration());
             }
             if switch.is_some()
                 && reached.is_none()
@@ -71,7 +76,7 @@ fn verdict_switches_at_the_timeout_and_the_safe_pose_is_reached_as_predicted() {
             "t0 {t0}: predicted {predicted}, reached {reached}"
         );
         eprintln!(
-            "stream stops at {last_arrival:.4} s → safe at {switch:.3} s, safe pose reached at \
+            "{label}: stream stops at {last_arrival:.4} s → safe at {switch:.3} s, safe pose reached at \
              {reached:.3} s (predicted {predicted:.4} s, {:.3} s after the switch)",
             reached - switch
         );

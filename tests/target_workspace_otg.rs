@@ -21,7 +21,7 @@ use otg_servo::target::{
 use otg_servo::vision::TargetMeasurement;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use target_common::{StandInOtg, T, TestOtg, meas};
+use target_common::{ProjectOtg, StandInOtg, T, TestOtg, meas};
 
 const BOX: &str = include_str!("../examples/supervisor.toml");
 const POLY: &str = include_str!("../examples/supervisor_polytope.toml");
@@ -269,6 +269,13 @@ fn assert_inside(label: &str, s: &Stats, planned: bool) {
 #[test]
 fn box_workspace_is_never_left() {
     let seed = 0x5eed_0005;
+    // The project OTG's extrema include the constant-velocity continuation of DOFs that end
+    // early (see the README): samples only.
+    assert_inside(
+        "box, otg",
+        &run_suite(BOX, seed, true, ProjectOtg::new),
+        false,
+    );
     assert_inside(
         "box, rsruckig",
         &run_suite(BOX, seed, true, StandInOtg::new),
@@ -279,6 +286,11 @@ fn box_workspace_is_never_left() {
 #[test]
 fn polytope_workspace_is_never_left() {
     let seed = 0x5eed_0105;
+    assert_inside(
+        "polytope, otg",
+        &run_suite(POLY, seed, true, ProjectOtg::new),
+        false,
+    );
     assert_inside(
         "polytope, rsruckig",
         &run_suite(POLY, seed, true, StandInOtg::new),
@@ -291,7 +303,7 @@ fn polytope_workspace_is_never_left() {
 #[test]
 fn without_eqn9_the_workspace_is_left() {
     for (base, seed) in [(BOX, 0x5eed_0005), (POLY, 0x5eed_0105)] {
-        let s = run_suite(base, seed, false, StandInOtg::new);
+        let s = run_suite(base, seed, false, ProjectOtg::new);
         eprintln!("control (eqn (8) only): {s:?}");
         assert!(s.sample_violations > 0 && s.worst_margin > 1e-3, "{s:?}");
     }
@@ -300,6 +312,7 @@ fn without_eqn9_the_workspace_is_left() {
 /// Targets that stay inside and slow: the output converges to them.
 #[test]
 fn converges_to_slow_targets_inside() {
+    converge(ProjectOtg::new);
     converge(StandInOtg::new);
 }
 

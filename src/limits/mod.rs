@@ -1,4 +1,4 @@
 //! Workspace and collision geometry on parry shapes (support module).
 
-pub mod workspace;
 pub mod collision;
+pub mod workspace;

@@ -74,6 +74,7 @@
 
 mod brake;
 mod calculator;
+pub mod cartesian;
 mod input;
 #[allow(clippy::module_inception)]
 mod otg;

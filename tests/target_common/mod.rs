@@ -192,3 +192,71 @@ impl TestOtg for StandInOtg {
         self.failures
     }
 }
+
+/// The project's OTG (`otg_servo::otg::Otg<3>`), position axes unsynchronised.
+pub struct ProjectOtg {
+    pub otg: otg_servo::otg::Otg<3>,
+    pub input: otg_servo::otg::OtgInput<3>,
+    pub output: otg_servo::otg::OtgOutput<3>,
+    pub fallbacks: u64,
+}
+
+impl ProjectOtg {
+    pub fn new(config: &SupervisorConfig, state: &MotionState) -> Self {
+        let mut input = otg_servo::otg::OtgInput::<3> {
+            synchronization: otg_servo::otg::Synchronization::None,
+            ..Default::default()
+        };
+        for k in 0..3 {
+            let l = &config.limits.axes[k];
+            input.max_velocity[k] = l.max_velocity;
+            input.max_acceleration[k] = l.max_acceleration;
+            input.max_jerk[k] = l.max_jerk;
+            input.current_position[k] = state.position[k];
+            input.current_velocity[k] = state.velocity[k];
+            input.current_acceleration[k] = state.acceleration[k];
+        }
+        Self {
+            otg: otg_servo::otg::Otg::new(T),
+            input,
+            output: Default::default(),
+            fallbacks: 0,
+        }
+    }
+}
+
+impl TestOtg for ProjectOtg {
+    fn step(&mut self, p: &Vector3<Real>, v: &Vector3<Real>) -> MotionState {
+        for k in 0..3 {
+            self.input.target_position[k] = p[k];
+            self.input.target_velocity[k] = v[k];
+            self.input.target_acceleration[k] = 0.0;
+        }
+        match self.otg.update(&self.input, &mut self.output) {
+            otg_servo::otg::OtgStatus::Working | otg_servo::otg::OtgStatus::Finished => {}
+            otg_servo::otg::OtgStatus::Fallback(_) => self.fallbacks += 1,
+            otg_servo::otg::OtgStatus::InvalidInput(e) => panic!("OTG rejected the input: {e}"),
+        }
+        self.output.pass_to_input(&mut self.input);
+        MotionState {
+            position: Vector3::from(self.input.current_position),
+            velocity: Vector3::from(self.input.current_velocity),
+            acceleration: Vector3::from(self.input.current_acceleration),
+        }
+    }
+    fn recalculated(&self) -> bool {
+        self.output.new_calculation
+    }
+    fn extrema(&mut self) -> [(Real, Real); 3] {
+        self.output
+            .trajectory
+            .position_extrema()
+            .map(|e| (e.min, e.max))
+    }
+    fn duration(&self) -> Real {
+        self.output.duration()
+    }
+    fn failures(&self) -> u64 {
+        self.fallbacks
+    }
+}
