@@ -23,4 +23,7 @@ pub enum Error {
     /// The plant could not be built (model unsupported, bad configuration or initial state).
     #[error("plant: {0}")]
     Plant(#[from] crate::plant::PlantError),
+    /// The closed loop: scenario file or building the stages.
+    #[error("servo: {0}")]
+    Servo(#[from] crate::servo::ServoError),
 }

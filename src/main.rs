@@ -22,6 +22,8 @@ enum Command {
     Info,
     /// Robot model cross-check: JSON lines {q, v, a} in, M, nle, gravity, tau, frame, jacobian, jdot_qdot out.
     Dynamics(cli::dynamics::Args),
+    /// Run a closed-loop scenario in simulated time: log.csv, summary.json, plots.
+    Run(cli::run::Args),
     /// Learn the ball's colour model from a sample image and a mask of its pixels.
     #[cfg(feature = "vision")]
     LearnModel {
@@ -56,6 +58,7 @@ fn main() -> anyhow::Result<()> {
     match cli.command {
         Command::Info => cli::info::run(),
         Command::Dynamics(args) => cli::dynamics::run(&args),
+        Command::Run(args) => cli::run::run(&args),
         #[cfg(feature = "vision")]
         Command::LearnModel { image, mask, out } => cli::vision::learn_model(&image, &mask, &out),
         #[cfg(feature = "vision")]

@@ -2,5 +2,6 @@
 
 pub mod dynamics;
 pub mod info;
+pub mod run;
 #[cfg(feature = "vision")]
 pub mod vision;

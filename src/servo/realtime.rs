@@ -1,0 +1,191 @@
+//! Real-time mode: the control loop paced on the wall clock in a dedicated thread, the vision
+//! stage in a thread of its own, the two joined by wait-free mailboxes
+//! ([`mailbox`](crate::vision::mailbox)).
+//!
+//! * control thread: every period T it waits for its deadline `start + k·T` (sleep, then a
+//!   short spin), reads the newest measurement from the mailbox, runs the control part and steps
+//!   the plant; a cycle that ends after the next deadline is an **overrun** (counted, with the
+//!   worst lateness). The control clock is `k·T`.
+//! * vision thread: renders and tracks the synthetic rig on the wall clock (capture times =
+//!   wall time since start), the ball where the control thread last published it. A
+//!   [`FaultKind::Stall`] in the schedule blocks this thread for real (it sleeps through the
+//!   interval), so the supervisor's watchdog must catch it; covered cameras are injected
+//!   directly into the rig (no line-of-sight query: the plant lives in the other thread).
+//!
+//! The plant (rapier) runs inside the control thread as the stand-in for the robot; it
+//! allocates, which a real robot interface would not.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use nalgebra::Vector3;
+
+use super::report::CycleReport;
+use super::scenario::{FaultKind, Scenario, ServoError};
+use super::sim::Simulation;
+use crate::Real;
+use crate::vision::{MailboxReader, MailboxWriter, TargetMeasurement, mailbox};
+
+/// The outcome of a real-time run.
+#[derive(Debug)]
+pub struct RealtimeRun {
+    /// Every cycle's report.
+    pub reports: Vec<CycleReport>,
+    /// Cycles that ended after the next cycle's deadline.
+    pub overruns: usize,
+    /// Worst lateness of a cycle's end past its deadline [µs].
+    pub max_lateness_us: Real,
+    /// Measurements the vision thread published.
+    pub published: usize,
+}
+
+/// Links of the simulation to an external vision thread.
+pub(super) struct ExternalVision {
+    /// Newest measurement from the vision thread.
+    pub measurements: MailboxReader<Option<TargetMeasurement>>,
+    /// Ball position for the vision thread.
+    pub ball: MailboxWriter<Vector3<Real>>,
+}
+
+/// Runs `cycles` cycles of `scenario` in real time (wall-clock paced).
+///
+/// # Errors
+/// Set-up errors of any stage, or a failed thread.
+pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError> {
+    let (meas_tx, meas_rx) = mailbox::<Option<TargetMeasurement>>(None);
+    let (ball_tx, ball_rx) = mailbox::<Vector3<Real>>(Vector3::from(scenario.ball.center));
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut sim = Simulation::new(scenario)?;
+    sim.set_external_vision(ExternalVision {
+        measurements: meas_rx,
+        ball: ball_tx,
+    });
+    let vision = vision_thread(scenario, meas_tx, ball_rx, Arc::clone(&stop))?;
+    let period = scenario.supervisor.cycle_time;
+    let control = std::thread::Builder::new()
+        .name("otg-servo-control".into())
+        .spawn(
+            move || -> Result<(Vec<CycleReport>, usize, Real), ServoError> {
+                let mut reports = Vec::with_capacity(cycles);
+                let mut overruns = 0;
+                let mut worst: Real = 0.0;
+                let start = Instant::now();
+                for k in 0..cycles {
+                    let deadline = start + Duration::from_secs_f64(k as Real * period);
+                    let now = Instant::now();
+                    if deadline > now {
+                        let wait = deadline - now;
+                        if wait > Duration::from_micros(300) {
+                            std::thread::sleep(wait - Duration::from_micros(200));
+                        }
+                        while Instant::now() < deadline {
+                            std::hint::spin_loop();
+                        }
+                    }
+                    let Some(r) = sim.step()? else { break };
+                    reports.push(r);
+                    let next = deadline + Duration::from_secs_f64(period);
+                    let end = Instant::now();
+                    if end > next {
+                        overruns += 1;
+                        worst = worst.max((end - deadline).as_secs_f64() * 1e6 - period * 1e6);
+                    }
+                }
+                Ok((reports, overruns, worst))
+            },
+        )
+        .map_err(|e| thread_error("control", &e))?;
+    let result = control.join();
+    stop.store(true, Ordering::Release);
+    let published = vision.join().unwrap_or(0);
+    let (reports, overruns, max_lateness_us) = match result {
+        Ok(r) => r?,
+        Err(_) => {
+            return Err(ServoError::Field {
+                field: "realtime".into(),
+                value: "control thread".into(),
+                expected: "a control thread that does not panic",
+            });
+        }
+    };
+    Ok(RealtimeRun {
+        reports,
+        overruns,
+        max_lateness_us,
+        published,
+    })
+}
+
+fn thread_error(which: &str, e: &std::io::Error) -> ServoError {
+    ServoError::Field {
+        field: "realtime".into(),
+        value: format!("{which} thread: {e}"),
+        expected: "a thread that can be spawned",
+    }
+}
+
+#[cfg(feature = "vision")]
+fn vision_thread(
+    scenario: &Scenario,
+    mut out: MailboxWriter<Option<TargetMeasurement>>,
+    mut ball: MailboxReader<Vector3<Real>>,
+    stop: Arc<AtomicBool>,
+) -> Result<std::thread::JoinHandle<usize>, ServoError> {
+    use crate::vision::{Camera, Fault};
+    let mut vision = super::sim::build_vision(scenario)?;
+    let faults = scenario.faults.clone();
+    std::thread::Builder::new()
+        .name("otg-servo-vision".into())
+        .spawn(move || {
+            let start = Instant::now();
+            let mut published = 0;
+            while !stop.load(Ordering::Acquire) {
+                let now = start.elapsed().as_secs_f64();
+                if let Some(f) = faults
+                    .iter()
+                    .find(|f| f.kind == FaultKind::Stall && f.active(now))
+                {
+                    // A real stall: the thread is blocked until the fault ends.
+                    std::thread::sleep(Duration::from_secs_f64((f.end - now).max(0.0)));
+                    continue;
+                }
+                if vision.rig().next_capture_time() <= now {
+                    for cam in [Camera::Left, Camera::Right] {
+                        if faults
+                            .iter()
+                            .any(|f| f.kind == FaultKind::CoverCamera(cam) && f.active(now))
+                        {
+                            vision
+                                .rig_mut()
+                                .inject(Fault::CoveredCamera { camera: cam });
+                        }
+                    }
+                }
+                let b = ball.latest();
+                match vision.step(now, nalgebra::Point3::from(b)) {
+                    Ok(Some(m)) => {
+                        out.publish(Some(m));
+                        published += 1;
+                    }
+                    Ok(None) => {}
+                    Err(_) => break,
+                }
+                std::thread::sleep(Duration::from_micros(500));
+            }
+            published
+        })
+        .map_err(|e| thread_error("vision", &e))
+}
+
+#[cfg(not(feature = "vision"))]
+fn vision_thread(
+    _scenario: &Scenario,
+    _out: MailboxWriter<Option<TargetMeasurement>>,
+    _ball: MailboxReader<Vector3<Real>>,
+    _stop: Arc<AtomicBool>,
+) -> Result<std::thread::JoinHandle<usize>, ServoError> {
+    std::thread::Builder::new()
+        .spawn(|| 0)
+        .map_err(|e| thread_error("vision", &e))
+}

@@ -1,0 +1,300 @@
+//! The closed loop in simulated time: vision (synthetic stereo rig + tracker, 60 Hz, delivered
+//! at capture + latency) → [`ServoController`] → rapier plant, as fast as possible and
+//! deterministic.
+
+use std::time::Instant;
+
+use nalgebra::{Isometry3, Point3, SVector, Vector3};
+
+use super::controller::{ServoController, inverse_kinematics, tool_pose};
+use super::human::BallMotion;
+use super::realtime::ExternalVision;
+use super::report::{CycleReport, VisionEvent};
+use super::scenario::{DOF, FaultKind, Scenario, ServoError};
+use crate::Real;
+use crate::model::{Data, FrameId, Model, forward_kinematics, frame_placement};
+use crate::osc::JointState;
+use crate::plant::{OccluderId, Plant, RapierPlant, Sight};
+#[cfg(feature = "vision")]
+use crate::vision::{
+    BallTracker, ColorModel, ColorModelParams, Fault, SimulatedVision, StereoFrame, StereoSource,
+    SyntheticRig,
+};
+use crate::vision::{Camera, TargetMeasurement};
+
+/// Where an occluder waits while it covers nothing [m].
+const PARKED: [Real; 3] = [0.0, 0.0, -50.0];
+
+/// The whole simulated experiment of a scenario, stepped one control cycle at a time.
+pub struct Simulation {
+    period: Real,
+    cycles: usize,
+    cycle: usize,
+    controller: ServoController,
+    plant: RapierPlant<DOF>,
+    #[cfg(feature = "vision")]
+    vision: SimulatedVision,
+    human: BallMotion,
+    faults: Vec<super::scenario::FaultSpec>,
+    /// Occluder in front of each camera (left, right), and the camera centres.
+    occluders: [OccluderId; 2],
+    cameras: [Isometry3<Real>; 2],
+    latest: Option<TargetMeasurement>,
+    joint: JointState,
+    model: Model,
+    data: Data,
+    tool: FrameId,
+    start_q: [Real; DOF],
+    external: Option<ExternalVision>,
+}
+
+/// The simulated vision stage of `scenario`: the synthetic rig, a colour model learned from
+/// its first frame, the tracker, the delay line.
+#[cfg(feature = "vision")]
+pub(super) fn build_vision(scenario: &Scenario) -> Result<SimulatedVision, ServoError> {
+    let rig = scenario.vision.rig;
+    let mut srig = SyntheticRig::new(rig, scenario.vision.scene)?;
+    let sample = srig.ground_truth().position;
+    let mut frame = StereoFrame::default();
+    srig.grab(&mut frame)?;
+    let mask = srig.ball_mask(Camera::Left, &sample)?;
+    let color = ColorModel::learn(&frame.left, &mask, ColorModelParams::default())?;
+    let tracker = BallTracker::new(rig, color, scenario.vision.tracker)?;
+    Ok(SimulatedVision::new(
+        srig,
+        tracker,
+        scenario.vision.processing_latency,
+    )?)
+}
+
+impl Simulation {
+    /// Builds every stage of `scenario`: inverse kinematics to the start position, the plant
+    /// with the obstacles and the camera occluders, the colour model learned from one frame of
+    /// the rig, the tracker, the controller.
+    ///
+    /// # Errors
+    /// Any stage's set-up error.
+    pub fn new(scenario: &Scenario) -> Result<Self, ServoError> {
+        let model = scenario.model.clone();
+        let tool = model.frame_id(&scenario.osc.tool_frame)?;
+        let start = scenario.supervisor.initial_state.position;
+        let q0 = inverse_kinematics(&model, tool, &scenario.q_seed, &start)?;
+        let start_pose = tool_pose(&model, tool, &q0)?;
+        let controller = ServoController::new(scenario, &start_pose, &q0)?;
+        let qv = SVector::<Real, DOF>::from(q0);
+        let mut plant = RapierPlant::new(&model, scenario.plant, &qv, &SVector::zeros())?;
+        for o in &scenario.obstacles {
+            plant.add_obstacle(o.shape.clone(), &o.pose)?;
+        }
+        let ball0 = Vector3::from(scenario.ball.center);
+        plant.set_ball(
+            ball_radius(scenario),
+            &Isometry3::translation(ball0.x, ball0.y, ball0.z),
+        )?;
+        let rig = scenario.vision.rig;
+        let cameras = [rig.left.base_from_camera, rig.right.base_from_camera];
+        let parked = Isometry3::translation(PARKED[0], PARKED[1], PARKED[2]);
+        let hand = rapier3d_f64::prelude::SharedShape::cuboid(0.06, 0.06, 0.02);
+        let occluders = [
+            plant.add_occluder(hand.clone(), &parked)?,
+            plant.add_occluder(hand, &parked)?,
+        ];
+        #[cfg(feature = "vision")]
+        let vision = build_vision(scenario)?;
+        let human = BallMotion::new(&scenario.ball, scenario.duration);
+        let data = Data::new(&model);
+        Ok(Self {
+            period: scenario.supervisor.cycle_time,
+            cycles: scenario.cycles(),
+            cycle: 0,
+            controller,
+            plant,
+            #[cfg(feature = "vision")]
+            vision,
+            human,
+            faults: scenario.faults.clone(),
+            occluders,
+            cameras,
+            latest: None,
+            joint: JointState::at_rest(&q0),
+            model,
+            data,
+            tool,
+            start_q: q0,
+            external: None,
+        })
+    }
+
+    /// Takes measurements from a vision thread instead of the inline simulated vision.
+    pub(super) fn set_external_vision(&mut self, external: ExternalVision) {
+        self.external = Some(external);
+    }
+
+    /// Number of cycles of the scenario.
+    pub fn cycles(&self) -> usize {
+        self.cycles
+    }
+
+    /// Cycles done so far.
+    pub fn cycle_index(&self) -> usize {
+        self.cycle
+    }
+
+    /// The start configuration found by the inverse kinematics [rad].
+    pub fn start_configuration(&self) -> [Real; DOF] {
+        self.start_q
+    }
+
+    /// The control part (for its event log and configuration).
+    pub fn controller_mut(&mut self) -> &mut ServoController {
+        &mut self.controller
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &RapierPlant<DOF> {
+        &self.plant
+    }
+
+    /// The ball script.
+    pub fn human(&self) -> &BallMotion {
+        &self.human
+    }
+
+    fn fault_active(&self, t: Real, pred: impl Fn(FaultKind) -> bool) -> bool {
+        self.faults.iter().any(|f| pred(f.kind) && f.active(t))
+    }
+
+    /// One control cycle: vision, control part, plant step. Returns its report, or `None` once
+    /// the scenario's duration is over.
+    ///
+    /// # Errors
+    /// A rendering failure of the synthetic rig.
+    pub fn step(&mut self) -> Result<Option<CycleReport>, ServoError> {
+        if self.cycle >= self.cycles {
+            return Ok(None);
+        }
+        let t = self.cycle as Real * self.period;
+        let m = self.plant.measurement();
+        self.joint.q.copy_from(&m.q);
+        self.joint.v.copy_from(&m.v);
+        let (ball, ball_velocity) = self.human.state(t);
+        // Occluders: a hand in front of each covered camera.
+        for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
+            let covered = self.fault_active(t, |k| k == FaultKind::CoverCamera(cam));
+            let pose = if covered {
+                self.cameras[c] * Isometry3::translation(0.0, 0.0, 0.05)
+            } else {
+                Isometry3::translation(PARKED[0], PARKED[1], PARKED[2])
+            };
+            self.plant.set_occluder_pose(self.occluders[c], &pose);
+        }
+        // Vision.
+        let tv = Instant::now();
+        let stalled = self.fault_active(t, |k| k == FaultKind::Stall);
+        let mut event = VisionEvent::None;
+        if let Some(ext) = &mut self.external {
+            ext.ball.publish(ball);
+            if let Some(Some(meas)) = ext.measurements.take_fresh() {
+                event = if meas.valid {
+                    VisionEvent::Valid
+                } else {
+                    VisionEvent::Invalid
+                };
+                self.latest = Some(meas);
+            }
+        }
+        #[cfg(feature = "vision")]
+        if self.external.is_none() {
+            if self.vision.rig().next_capture_time() <= t {
+                let b = Point3::from(ball);
+                for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
+                    let eye = Point3::from(self.cameras[c].translation.vector);
+                    if let Sight::Occluder { .. } = self.plant.line_of_sight(&eye, &b) {
+                        self.vision
+                            .rig_mut()
+                            .inject(Fault::CoveredCamera { camera: cam });
+                    }
+                }
+            }
+            if let Some(meas) = self.vision.step(t, Point3::from(ball))?
+                && !stalled
+            {
+                event = if meas.valid {
+                    VisionEvent::Valid
+                } else {
+                    VisionEvent::Invalid
+                };
+                self.latest = Some(meas);
+            }
+        }
+        #[cfg(not(feature = "vision"))]
+        let _ = (stalled, Point3::<Real>::origin(), Sight::Clear);
+        let vision_us = tv.elapsed().as_secs_f64() * 1e6;
+        // Control part.
+        let out = self.controller.cycle(t, self.latest.as_ref(), &self.joint);
+        // Tool pose at the measured state (outside the control budget).
+        let tool = match forward_kinematics(&self.model, &mut self.data, self.joint.q.as_slice()) {
+            Ok(()) => frame_placement(&self.model, &self.data, self.tool).translation,
+            Err(_) => Vector3::repeat(Real::NAN),
+        };
+        // Plant.
+        let tp = Instant::now();
+        self.plant
+            .set_ball_pose(&Isometry3::translation(ball.x, ball.y, ball.z));
+        let command_status = self.plant.command(&SVector::from(out.tau));
+        let step_status = self.plant.step();
+        let contacts = self.plant.obstacle_contacts();
+        let plant_us = tp.elapsed().as_secs_f64() * 1e6;
+        let mut q = [0.0; DOF];
+        let mut v = [0.0; DOF];
+        q.copy_from_slice(self.joint.q.as_slice());
+        v.copy_from_slice(self.joint.v.as_slice());
+        let report = CycleReport {
+            cycle: self.cycle as u64,
+            time: t,
+            ball,
+            ball_velocity,
+            vision: event,
+            measurement: self.latest.map(|m| m.position),
+            control: out,
+            tool_position: tool,
+            q,
+            v,
+            command_status,
+            step_status,
+            obstacle_contacts: contacts,
+            vision_us,
+            plant_us,
+        };
+        self.cycle += 1;
+        Ok(Some(report))
+    }
+
+    /// Runs the remaining cycles, calling `progress` with every report.
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn run(
+        &mut self,
+        mut progress: impl FnMut(&CycleReport),
+    ) -> Result<Vec<CycleReport>, ServoError> {
+        let mut reports = Vec::with_capacity(self.cycles - self.cycle);
+        while let Some(r) = self.step()? {
+            progress(&r);
+            reports.push(r);
+        }
+        Ok(reports)
+    }
+}
+
+fn ball_radius(scenario: &Scenario) -> Real {
+    #[cfg(feature = "vision")]
+    {
+        scenario.vision.scene.ball_radius
+    }
+    #[cfg(not(feature = "vision"))]
+    {
+        let _ = scenario;
+        0.03
+    }
+}
