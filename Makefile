@@ -12,7 +12,7 @@ build: deps
 	$(CARGO) build --profile $(PROFILE) --all-targets
 
 run: deps
-	$(CARGO) run --profile $(PROFILE) -- info
+	$(CARGO) run --profile $(PROFILE) -- run examples/scenarios/paper.toml --out results
 
 test: deps
 	$(CARGO) test --profile $(PROFILE) --all-targets

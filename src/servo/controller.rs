@@ -192,18 +192,15 @@ impl ServoController {
         }
     }
 
-    /// One control cycle at control time `now` [s]: the supervisor selects the target from the
-    /// newest measurement `latest`, the OTG moves one cycle towards it, the controller computes
-    /// the torques for the joint state `joint`.
+    /// Supervisor and OTG of one cycle (the part before the controller): the target command,
+    /// the OTG status, the reference, and the instant the supervisor finished.
     ///
-    /// Hot path: no allocation, locking, logging or formatting (`tests/servo_alloc.rs`).
-    pub fn cycle(
+    /// Hot path: no allocation, locking, logging or formatting.
+    pub fn plan(
         &mut self,
         now: Real,
         latest: Option<&TargetMeasurement>,
-        joint: &JointState,
-    ) -> ControlOutput {
-        let t0 = Instant::now();
+    ) -> (TargetCommand, OtgStatus, CartesianReference, Instant) {
         let state = self.motion_state();
         let command = self.supervisor.update(now, latest, &state);
         let t1 = Instant::now();
@@ -216,7 +213,6 @@ impl ServoController {
         if !matches!(otg_status, OtgStatus::InvalidInput(_)) {
             self.output.pass_to_input(&mut self.input);
         }
-        let t2 = Instant::now();
         let o = &self.output;
         let reference = CartesianReference {
             time: now,
@@ -229,6 +225,40 @@ impl ServoController {
             linear_acceleration: Vector3::from(o.new_acceleration),
             angular_acceleration: Vector3::zeros(),
         };
+        (command, otg_status, reference, t1)
+    }
+
+    /// The controller alone for `reference` and `joint`: status and torques [N·m].
+    ///
+    /// Hot path: the controller's own work does not allocate; clarabel's `solve` does (its
+    /// internal timers, see `tests/servo_alloc.rs`).
+    pub fn control(
+        &mut self,
+        reference: &CartesianReference,
+        joint: &JointState,
+    ) -> (OscStatus, [Real; DOF]) {
+        let status = self.osc.update(reference, joint, &mut self.tau);
+        let mut tau = [0.0; DOF];
+        tau.copy_from_slice(&self.tau);
+        (status, tau)
+    }
+
+    /// One control cycle at control time `now` [s]: the supervisor selects the target from the
+    /// newest measurement `latest`, the OTG moves one cycle towards it, the controller computes
+    /// the torques for the joint state `joint`.
+    ///
+    /// Hot path: the supervisor, the OTG and the glue do not allocate, lock, log or format;
+    /// clarabel's `solve` inside the controller allocates once per cycle (its timers), measured
+    /// by `tests/servo_alloc.rs`.
+    pub fn cycle(
+        &mut self,
+        now: Real,
+        latest: Option<&TargetMeasurement>,
+        joint: &JointState,
+    ) -> ControlOutput {
+        let t0 = Instant::now();
+        let (command, otg_status, reference, t1) = self.plan(now, latest);
+        let t2 = Instant::now();
         let osc_status = self.osc.update(&reference, joint, &mut self.tau);
         let t3 = Instant::now();
         let mut tau = [0.0; DOF];

@@ -5,7 +5,8 @@
 //! * control thread: every period T it waits for its deadline `start + k·T` (sleep, then a
 //!   short spin), reads the newest measurement from the mailbox, runs the control part and steps
 //!   the plant; a cycle that ends after the next deadline is an **overrun** (counted, with the
-//!   worst lateness). The control clock is `k·T`.
+//!   worst lateness). The control clock handed to the supervisor is the wall-clock time since
+//!   the start (the OTG still advances T per cycle).
 //! * vision thread: renders and tracks the synthetic rig on the wall clock (capture times =
 //!   wall time since start), the ball where the control thread last published it. A
 //!   [`FaultKind::Stall`] in the schedule blocks this thread for real (it sleeps through the
@@ -61,7 +62,8 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
         measurements: meas_rx,
         ball: ball_tx,
     });
-    let vision = vision_thread(scenario, meas_tx, ball_rx, Arc::clone(&stop))?;
+    let epoch = Instant::now();
+    let vision = vision_thread(scenario, meas_tx, ball_rx, Arc::clone(&stop), epoch)?;
     let period = scenario.supervisor.cycle_time;
     let control = std::thread::Builder::new()
         .name("otg-servo-control".into())
@@ -70,7 +72,7 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
                 let mut reports = Vec::with_capacity(cycles);
                 let mut overruns = 0;
                 let mut worst: Real = 0.0;
-                let start = Instant::now();
+                let start = epoch;
                 for k in 0..cycles {
                     let deadline = start + Duration::from_secs_f64(k as Real * period);
                     let now = Instant::now();
@@ -83,7 +85,8 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
                             std::hint::spin_loop();
                         }
                     }
-                    let Some(r) = sim.step()? else { break };
+                    let clock = start.elapsed().as_secs_f64();
+                    let Some(r) = sim.step_at(clock)? else { break };
                     reports.push(r);
                     let next = deadline + Duration::from_secs_f64(period);
                     let end = Instant::now();
@@ -131,6 +134,7 @@ fn vision_thread(
     mut out: MailboxWriter<Option<TargetMeasurement>>,
     mut ball: MailboxReader<Vector3<Real>>,
     stop: Arc<AtomicBool>,
+    epoch: Instant,
 ) -> Result<std::thread::JoinHandle<usize>, ServoError> {
     use crate::vision::{Camera, Fault};
     let mut vision = super::sim::build_vision(scenario)?;
@@ -138,7 +142,7 @@ fn vision_thread(
     std::thread::Builder::new()
         .name("otg-servo-vision".into())
         .spawn(move || {
-            let start = Instant::now();
+            let start = epoch;
             let mut published = 0;
             while !stop.load(Ordering::Acquire) {
                 let now = start.elapsed().as_secs_f64();
@@ -184,6 +188,7 @@ fn vision_thread(
     _out: MailboxWriter<Option<TargetMeasurement>>,
     _ball: MailboxReader<Vector3<Real>>,
     _stop: Arc<AtomicBool>,
+    _epoch: Instant,
 ) -> Result<std::thread::JoinHandle<usize>, ServoError> {
     std::thread::Builder::new()
         .spawn(|| 0)

@@ -170,10 +170,20 @@ impl Simulation {
     /// # Errors
     /// A rendering failure of the synthetic rig.
     pub fn step(&mut self) -> Result<Option<CycleReport>, ServoError> {
+        let t = self.cycle as Real * self.period;
+        self.step_at(t)
+    }
+
+    /// As [`Self::step`], with the control clock reading `t` [s] (the real-time mode passes
+    /// the wall-clock time since its start, so that the supervisor's watchdog and latency gates
+    /// see real time even when cycles run late).
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn step_at(&mut self, t: Real) -> Result<Option<CycleReport>, ServoError> {
         if self.cycle >= self.cycles {
             return Ok(None);
         }
-        let t = self.cycle as Real * self.period;
         let m = self.plant.measurement();
         self.joint.q.copy_from(&m.q);
         self.joint.v.copy_from(&m.v);
@@ -284,6 +294,50 @@ impl Simulation {
             reports.push(r);
         }
         Ok(reports)
+    }
+}
+
+/// The inputs of the control part in one cycle of a recorded run, for replaying it through a
+/// fresh [`ServoController`] (benches, allocation tests).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplayCycle {
+    /// Control-clock time [s].
+    pub time: Real,
+    /// The newest measurement the supervisor was handed.
+    pub measurement: Option<TargetMeasurement>,
+    /// Joint positions [rad].
+    pub q: [Real; DOF],
+    /// Joint velocities [rad/s].
+    pub v: [Real; DOF],
+    /// The torques the loop computed [N·m] (to check the replay).
+    pub tau: [Real; DOF],
+}
+
+impl Simulation {
+    /// Runs the remaining cycles and records the control part's inputs of every cycle.
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn record(&mut self) -> Result<Vec<ReplayCycle>, ServoError> {
+        let mut out = Vec::with_capacity(self.cycles - self.cycle);
+        loop {
+            let measurement = self.latest;
+            let Some(r) = self.step()? else { break };
+            // The supervisor saw the measurement as it was after this cycle's vision step.
+            let measurement = if r.vision == VisionEvent::None {
+                measurement
+            } else {
+                self.latest
+            };
+            out.push(ReplayCycle {
+                time: r.time,
+                measurement,
+                q: r.q,
+                v: r.v,
+                tau: r.control.tau,
+            });
+        }
+        Ok(out)
     }
 }
 

@@ -1,0 +1,90 @@
+#![cfg(feature = "vision")]
+//! Allocations of the control part of the cycle, counted by a global allocator armed on this
+//! thread only, over the cycles of a recorded closed-loop run replayed through a fresh
+//! controller: supervisor + OTG + glue allocate nothing; the QP controller allocates only what
+//! clarabel's `solve` allocates for its internal timers (one allocation per solve, found by a
+//! backtrace; a known problem of the osc stage, reported).
+
+mod servo_support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use otg_servo::osc::JointState;
+use otg_servo::servo::{ServoController, Simulation, inverse_kinematics, tool_pose};
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn the_control_part_does_not_allocate() {
+    let mut sc = servo_support::scenario("smoke");
+    sc.duration = 2.0;
+    // Record a closed-loop run (the measurements and joint states the loop saw).
+    let mut sim = Simulation::new(&sc).expect("simulation");
+    let q0 = sim.start_configuration();
+    let cycles = sim.record().expect("run");
+    let model = &sc.model;
+    let tool = model.frame_id(&sc.osc.tool_frame).unwrap();
+    let q = inverse_kinematics(
+        model,
+        tool,
+        &sc.q_seed,
+        &sc.supervisor.initial_state.position,
+    )
+    .unwrap();
+    assert_eq!(q, q0);
+    let start = tool_pose(model, tool, &q0).unwrap();
+    let mut controller = ServoController::new(&sc, &start, &q0).unwrap();
+    let mut joint = JointState::at_rest(&q0);
+    let (mut plan_allocations, mut osc_allocations) = (0, 0);
+    for (k, c) in cycles.iter().enumerate() {
+        joint.q.copy_from_slice(&c.q);
+        joint.v.copy_from_slice(&c.v);
+        ARMED.with(|a| a.set(k >= 10));
+        let (_, _, reference, _) = controller.plan(c.time, c.measurement.as_ref());
+        ARMED.with(|a| a.set(false));
+        plan_allocations += COUNT.with(|n| n.replace(0));
+        ARMED.with(|a| a.set(k >= 10));
+        let (_, tau) = controller.control(&reference, &joint);
+        ARMED.with(|a| a.set(false));
+        osc_allocations += COUNT.with(|n| n.replace(0));
+        // The replay reproduces the closed loop exactly.
+        assert_eq!(tau, c.tau, "cycle {k}");
+    }
+    let n = cycles.len() - 10;
+    assert_eq!(
+        plan_allocations, 0,
+        "supervisor + OTG: {plan_allocations} allocations in {n} cycles"
+    );
+    println!("controller (clarabel solve): {osc_allocations} allocations in {n} cycles");
+    assert!(
+        osc_allocations <= n,
+        "controller: {osc_allocations} allocations in {n} cycles"
+    );
+}
