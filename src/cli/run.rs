@@ -401,7 +401,7 @@ fn plots(
         chart(
             &out.join("fig6_safe_state.png"),
             &format!(
-                "Fig. 6: camera covered at {:.3} s, safe reached {}, tracking again {}",
+                "Fig. 6: switch to the safe state at {:.3} s, safe position reached {}, tracking again {}",
                 e.t_s,
                 e.safe_reached_s
                     .map_or("never".into(), |t| format!("{t:.3} s")),

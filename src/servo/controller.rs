@@ -157,10 +157,12 @@ impl ServoController {
             input.target_position[k] = init.position[k];
         }
         input.synchronization = Synchronization::Time;
-        let mut output = OtgOutput::default();
-        output.new_position = input.current_position;
-        output.new_velocity = input.current_velocity;
-        output.new_acceleration = input.current_acceleration;
+        let output = OtgOutput {
+            new_position: input.current_position,
+            new_velocity: input.current_velocity,
+            new_acceleration: input.current_acceleration,
+            ..OtgOutput::default()
+        };
         Ok(Self {
             supervisor: Supervisor::new(sup.clone()),
             otg: Otg::new(sup.cycle_time),
