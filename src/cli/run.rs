@@ -277,9 +277,9 @@ fn plots(
     let all = (0.0, f64::MAX);
     // Fig. 4: position and velocity of target vs OTG output over the whole run.
     let mut panels = Vec::new();
-    for k in 0..3 {
+    for (k, axis) in AXES.iter().enumerate() {
         panels.push((
-            AXES[k],
+            *axis,
             vec![
                 (
                     "ball (true) [m]",
@@ -299,9 +299,9 @@ fn plots(
             ],
         ));
     }
-    for k in 0..3 {
+    for (k, axis) in AXES.iter().enumerate() {
         panels.push((
-            AXES[k],
+            *axis,
             vec![
                 (
                     "target V_trgt [m/s]",
@@ -367,9 +367,9 @@ fn plots(
         let end = e.recovered_s.unwrap_or(e.t_s + 1.5) + 0.5;
         let win = (e.t_s - 0.3, end);
         let mut panels = Vec::new();
-        for k in 0..3 {
+        for (k, axis) in AXES.iter().enumerate() {
             panels.push((
-                AXES[k],
+                *axis,
                 vec![
                     (
                         "ball (true)",

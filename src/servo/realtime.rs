@@ -1,6 +1,6 @@
 //! Real-time mode: the control loop paced on the wall clock in a dedicated thread, the vision
 //! stage in a thread of its own, the two joined by wait-free mailboxes
-//! ([`mailbox`](crate::vision::mailbox)).
+//! ([`crate::vision::mailbox`]).
 //!
 //! * control thread: every period T it waits for its deadline `start + k·T` (sleep, then a
 //!   short spin), reads the newest measurement from the mailbox, runs the control part and steps
