@@ -52,8 +52,8 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         .any(|r| r.time < 0.6 && matches!(r.control.command.verdict, Verdict::Tracking));
     assert!(tracking_before, "never tracked before the stall");
     // The watchdog fires: stale, not before the stall, and within the watchdog timeout after
-    // the last frame that was delivered (wall-clock control time, so cycle lateness cannot
-    // hide it).
+    // the last frame that was delivered, plus the worst cycle lateness of the run (wall-clock
+    // control time: a late cycle delays the check by its lateness, no more).
     let stale = run
         .reports
         .iter()
@@ -67,7 +67,8 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         .map(|r| r.time)
         .fold(0.0, f64::max);
     assert!(
-        stale.time - last_arrival_before <= sc.supervisor.watchdog_timeout + 0.005,
+        stale.time - last_arrival_before
+            <= sc.supervisor.watchdog_timeout + run.max_lateness_us * 1e-6 + 2e-3,
         "stale at {} s, last measurement at {} s",
         stale.time,
         last_arrival_before
