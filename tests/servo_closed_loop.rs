@@ -48,6 +48,8 @@ fn smoke_scenario_tracks_switches_to_safe_and_recovers_within_limits() {
         "joint margin {}",
         s.min_joint_margin_rad
     );
+    // The smoke scenario has a post beside the ball's box (plant + controller): never touched.
+    assert_eq!(sc.obstacles.len(), 1);
     assert_eq!(s.obstacle_contact_cycles, 0);
     assert_eq!(s.workspace_violations, 0);
     assert_eq!(s.tool_workspace_violations, 0);

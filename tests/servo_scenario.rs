@@ -29,6 +29,7 @@ fn shipped_scenarios_load() {
         let s = Scenario::from_toml_str(&text(name), &dir()).expect(name);
         assert_eq!(s.name, name);
         assert_eq!(s.faults.len(), 1);
+        assert_eq!(s.osc.collision.obstacles.len(), s.obstacles.len());
     }
     let p = Scenario::from_toml_str(&text("paper"), &dir()).unwrap();
     assert_eq!(p.cycles(), 25_000);
