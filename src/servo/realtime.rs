@@ -9,7 +9,7 @@
 //!   the start (the OTG still advances T per cycle).
 //! * vision thread: renders and tracks the synthetic rig on the wall clock (capture times =
 //!   wall time since start), the ball where the control thread last published it. A
-//!   [`FaultKind::Stall`] in the schedule blocks this thread for real (it sleeps through the
+//!   [`FaultKind::Stall`](super::FaultKind::Stall) in the schedule blocks this thread for real (it sleeps through the
 //!   interval), so the supervisor's watchdog must catch it; covered cameras are injected
 //!   directly into the rig (no line-of-sight query: the plant lives in the other thread).
 //!
@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 use nalgebra::Vector3;
 
 use super::report::CycleReport;
-use super::scenario::{FaultKind, Scenario, ServoError};
+use super::scenario::{Scenario, ServoError};
 use super::sim::Simulation;
 use crate::Real;
 use crate::vision::{MailboxReader, MailboxWriter, TargetMeasurement, mailbox};
@@ -136,6 +136,7 @@ fn vision_thread(
     stop: Arc<AtomicBool>,
     epoch: Instant,
 ) -> Result<std::thread::JoinHandle<usize>, ServoError> {
+    use super::scenario::FaultKind;
     use crate::vision::{Camera, Fault};
     let mut vision = super::sim::build_vision(scenario)?;
     let faults = scenario.faults.clone();
