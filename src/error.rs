@@ -26,4 +26,7 @@ pub enum Error {
     /// The controller configuration is invalid (the message names the field).
     #[error("controller: {0}")]
     Osc(#[from] crate::osc::OscError),
+    /// The closed loop: scenario file or building the stages.
+    #[error("servo: {0}")]
+    Servo(#[from] crate::servo::ServoError),
 }

@@ -4,5 +4,6 @@ pub mod dynamics;
 pub mod filter;
 pub mod info;
 pub mod otg;
+pub mod run;
 #[cfg(feature = "vision")]
 pub mod vision;
