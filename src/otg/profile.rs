@@ -72,7 +72,13 @@ impl Profile {
             return;
         }
         let k = self.count;
-        let (p, v, a) = integrate(self.p[k], self.v[k], self.a[k], j, dur);
+        let (p, v, mut a) = integrate(self.p[k], self.v[k], self.a[k], j, dur);
+        // A jerk segment that ends at zero acceleration in exact arithmetic (every half of a
+        // profile before a cruise) leaves a rounding residue; a following cruise would then
+        // drift its velocity past the limit over a long time. Snap the residue to zero.
+        if j != 0.0 && a.abs() <= 8.0 * Real::EPSILON * (self.a[k].abs() + j.abs() * dur) {
+            a = 0.0;
+        }
         self.j[k] = j;
         self.t[k + 1] = self.t[k] + dur;
         self.p[k + 1] = p;
