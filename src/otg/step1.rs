@@ -331,6 +331,9 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     if ga == 0.0 {
         root(&mut s, xa);
     }
+    // The sample before `xa` (for two roots close together between three samples of the same
+    // sign: a local minimum of |g| at the middle one is refined by a bounded golden section).
+    let mut prev: Option<(Real, Real)> = None;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
         let w = hi - lo;
@@ -346,7 +349,22 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             } else if (ga < 0.0 && gb > 0.0) || (ga > 0.0 && gb < 0.0) {
                 let x = brent(g, xa, xb, ga, gb);
                 root(&mut s, x);
+            } else if let Some((xp, gp)) = prev
+                && ga != 0.0
+                && (gp > 0.0) == (ga > 0.0)
+                && (gb > 0.0) == (ga > 0.0)
+                && ga.abs() < gp.abs()
+                && ga.abs() <= gb.abs()
+            {
+                let sg = ga.signum();
+                let (xm, gm) = golden_min(|x| sg * g(x), xp, xb);
+                if gm < 0.0 {
+                    let gm = sg * gm;
+                    root(&mut s, brent(g, xp, xm, gp, gm));
+                    root(&mut s, brent(g, xm, xb, gm, gb));
+                }
             }
+            prev = Some((xa, ga));
             xa = xb;
             ga = gb;
         }
@@ -397,6 +415,37 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         }
     }
     Some(s)
+}
+
+/// Golden-section iterations of [`golden_min`] (the bracket shrinks to 0.618^60 ≈ 3e-13).
+const GOLDEN_ITERATIONS: usize = 60;
+
+/// A minimum `(x, f(x))` of `f` on `[a, b]` by a bounded golden section (exact for unimodal
+/// `f`; otherwise some local minimum).
+pub(crate) fn golden_min(f: impl Fn(Real) -> Real, mut a: Real, mut b: Real) -> (Real, Real) {
+    const R: Real = 0.618_033_988_749_894_8;
+    let mut c = b - R * (b - a);
+    let mut d = a + R * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..GOLDEN_ITERATIONS {
+        if fc < 0.0 || fd < 0.0 {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - R * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + R * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc < fd { (c, fc) } else { (d, fd) }
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
