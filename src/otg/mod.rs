@@ -54,6 +54,8 @@
 //! - *Snap*: near-degenerate inputs (nothing, the acceleration change alone, or the velocity
 //!   transition alone, when that already ends within the final-state tolerances
 //!   1e-8 / 1e-8 / 1e-10, as the peer accepts).
+//! - *Alternating* (step 2 only): four jerk segments `s, −s, s, −s` without plateaus, for
+//!   durations inside a gap of the other families (the acceleration turns three times).
 //!
 //! Synchronization tries durations in increasing order (the largest minimal duration, then
 //! every DOF's step-1 candidate durations and blocked-interval ends, and for the velocity

@@ -53,6 +53,10 @@ pub(crate) enum Family {
     /// The time reverse of [`Family::Head`]: the time-optimal transition to `(v2, a2 = vp)`,
     /// a plateau `tc`, and a last jerk segment (sign `s` in reversed time) to `af`.
     Tail(i8),
+    /// Step 2 only: four jerk segments of signs `s, −s, s, −s` without plateaus (the
+    /// acceleration turns three times without resting), durations `vp`, `tc`, and the two
+    /// others fixed by the duration and the final acceleration.
+    Alternating(i8),
 }
 
 /// A profile of the families: parameter `vp` and plateau / cruise time `tc`.
@@ -117,6 +121,31 @@ impl PositionProblem {
         (p1 + tr.displacement, tau + tp + tr.duration, tau, tr)
     }
 
+    /// [`Family::Alternating`] with jerk `jm` (signed) and duration `t`: the sums
+    /// `t1 + t3` and `t2 + t4` fixed by the duration and the acceleration change.
+    #[inline]
+    pub fn alternating_sums(&self, jm: Real, t: Real) -> (Real, Real) {
+        let a = (self.af - self.a0) / jm;
+        (0.5 * (t + a), 0.5 * (t - a))
+    }
+
+    /// [`Family::Alternating`]: the end `(p, v)` for durations `t1`, `t2` (sums `s1`, `s2`).
+    #[inline]
+    pub fn alternating_end(
+        &self,
+        jm: Real,
+        t1: Real,
+        t2: Real,
+        s1: Real,
+        s2: Real,
+    ) -> (Real, Real) {
+        let (p, v, a) = integrate(0.0, self.v0, self.a0, jm, t1);
+        let (p, v, a) = integrate(p, v, a, -jm, t2);
+        let (p, v, a) = integrate(p, v, a, jm, (s1 - t1).max(0.0));
+        let (p, v, _) = integrate(p, v, a, -jm, (s2 - t2).max(0.0));
+        (p, v)
+    }
+
     /// The segments of a candidate, in time order.
     pub fn segments(&self, c: &Candidate) -> Segments {
         let mut out = ([(0.0, 0.0); 8], 0);
@@ -164,6 +193,15 @@ impl PositionProblem {
                 for k in 0..3 {
                     push(tr.j[k], tr.t[k]);
                 }
+            }
+            Family::Alternating(s) => {
+                let jm = Real::from(s) * self.lim.j_max;
+                let (t1, t2) = (c.vp, c.tc);
+                let (s1, s2) = self.alternating_sums(jm, c.duration);
+                push(jm, t1);
+                push(-jm, t2);
+                push(jm, s1 - t1);
+                push(-jm, s2 - t2);
             }
             Family::Tail(s) => {
                 let r = self.reversed();

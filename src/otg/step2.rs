@@ -168,7 +168,92 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     if best.is_some() {
         return best;
     }
-    turn_step2(pb, t)
+    turn_step2(pb, t).or_else(|| alternating_step2(pb, t))
+}
+
+/// Grid points of the first segment's duration in [`alternating_step2`].
+const ALTERNATING_SAMPLES: usize = 16;
+
+/// Step 2 in [`Family::Alternating`]: for every first-segment duration `t1` the velocity is
+/// quadratic in the second one `t2` (solved in closed form, both roots), and `t1` is solved
+/// from the displacement by bounded Brent between sign changes on a fixed grid.
+fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
+    for s in [1i8, -1] {
+        let jm = Real::from(s) * pb.lim.j_max;
+        let (s1, s2) = pb.alternating_sums(jm, t);
+        if !(s1 > 0.0 && s2 > 0.0) {
+            continue;
+        }
+        // Root `branch` (0: smaller, 1: larger) of the velocity equation in t2 ∈ [0, s2].
+        let t2_of = |t1: Real, branch: usize| -> Option<Real> {
+            let h = 0.5 * s2;
+            let q = |x: Real| pb.alternating_end(jm, t1, x, s1, s2).1 - pb.vf;
+            let (q0, q1, q2) = (q(0.0), q(h), q(s2));
+            let c2 = (q0 - 2.0 * q1 + q2) / (2.0 * h * h);
+            let c1 = (q1 - q0) / h - c2 * h;
+            let c0 = q0;
+            let mut r = [Real::NAN; 2];
+            if c2.abs() <= 1e-14 * (c1.abs() + c0.abs() / s2) / s2 {
+                if c1 != 0.0 {
+                    r[0] = -c0 / c1;
+                    r[1] = r[0];
+                }
+            } else {
+                let disc = c1 * c1 - 4.0 * c2 * c0;
+                if disc < 0.0 {
+                    return None;
+                }
+                let sq = disc.sqrt();
+                let qq = -0.5 * (c1 + c1.signum() * sq);
+                let (x1, x2) = if qq != 0.0 {
+                    (qq / c2, c0 / qq)
+                } else {
+                    (0.0, 0.0)
+                };
+                r = [x1.min(x2), x1.max(x2)];
+            }
+            let x = r[branch];
+            let eps = 1e-12 * s2;
+            (x >= -eps && x <= s2 + eps).then(|| x.clamp(0.0, s2))
+        };
+        for branch in 0..2 {
+            let g = |t1: Real| {
+                t2_of(t1, branch).map(|t2| pb.alternating_end(jm, t1, t2, s1, s2).0 - pb.dp)
+            };
+            let mut prev: Option<(Real, Real)> = None;
+            for k in 0..=ALTERNATING_SAMPLES {
+                let xb = s1 * (k as Real) / (ALTERNATING_SAMPLES as Real);
+                let Some(gb) = g(xb) else {
+                    prev = None;
+                    continue;
+                };
+                let mut found = None;
+                if gb == 0.0 {
+                    found = Some(xb);
+                } else if let Some((xa, ga)) = prev
+                    && ga != 0.0
+                    && (ga < 0.0) != (gb < 0.0)
+                {
+                    found = Some(brent(|x| g(x).unwrap_or(Real::NAN), xa, xb, ga, gb));
+                }
+                prev = Some((xb, gb));
+                if let Some(t1) = found
+                    && let Some(t2) = t2_of(t1, branch)
+                {
+                    let c = Candidate {
+                        family: Family::Alternating(s),
+                        vp: t1,
+                        tc: t2,
+                        duration: t,
+                    };
+                    if check(pb, &c) {
+                        return Some(c);
+                    }
+                }
+            }
+        }
+    }
+    None
 }
 
 /// Grid points of the turning acceleration in [`turn_step2`].
@@ -225,7 +310,11 @@ fn turn_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                 } else {
                     prev = None;
                 }
-                if let Some((a1, tp)) = found {
+                // The plateau root may sit on a jump of the duration (the transition turning
+                // direction): keep only profiles that really last `t`.
+                if let Some((a1, tp)) = found
+                    && (q.head(sf, a1, tp).1 - t).abs() <= 1e-10 * t.max(1.0)
+                {
                     let c = Candidate {
                         family: if tail {
                             Family::Tail(s)
