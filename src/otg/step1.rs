@@ -387,6 +387,21 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             } else if (ga < 0.0 && gb > 0.0) || (ga > 0.0 && gb < 0.0) {
                 let x = brent(g, xa, xb, ga, gb);
                 root(&mut s, x);
+                // Approaching this sign change, g may have crossed zero and come back between
+                // the two previous samples (a narrow dip at a breakpoint).
+                if let Some((xp, gp)) = prev
+                    && gp != 0.0
+                    && (gp > 0.0) == (ga > 0.0)
+                    && ga.abs() < gp.abs()
+                {
+                    let sg = ga.signum();
+                    let (xm, gm) = golden_min(|x| sg * g(x), xp, xa);
+                    if gm < 0.0 {
+                        let gm = sg * gm;
+                        root(&mut s, brent(g, xp, xm, gp, gm));
+                        root(&mut s, brent(g, xm, xa, gm, ga));
+                    }
+                }
             } else if let Some((xp, gp)) = prev
                 && ga != 0.0
                 && (gp > 0.0) == (ga > 0.0)
