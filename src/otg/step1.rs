@@ -402,6 +402,22 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
                         root(&mut s, brent(g, xm, xa, gm, ga));
                     }
                 }
+            } else if let Some((_, gp)) = prev
+                && ga != 0.0
+                && gp != 0.0
+                && (gp > 0.0) != (ga > 0.0)
+                && (gb > 0.0) == (ga > 0.0)
+                && ga.abs() < gb.abs()
+            {
+                // Just after a sign change, g may come back across zero and leave again
+                // between the next two samples (a narrow dip after a breakpoint).
+                let sg = ga.signum();
+                let (xm, gm) = golden_min(|x| sg * g(x), xa, xb);
+                if gm < 0.0 {
+                    let gm = sg * gm;
+                    root(&mut s, brent(g, xa, xm, ga, gm));
+                    root(&mut s, brent(g, xm, xb, gm, gb));
+                }
             } else if let Some((xp, gp)) = prev
                 && ga != 0.0
                 && (gp > 0.0) == (ga > 0.0)
