@@ -53,6 +53,10 @@ pub(crate) enum Family {
     /// The time reverse of [`Family::Head`]: the time-optimal transition to `(v2, a2 = vp)`,
     /// a plateau `tc`, and a last jerk segment (sign `s` in reversed time) to `af`.
     Tail(i8),
+    /// Step 2 only: four jerk segments of signs `s, −s, s, −s` without plateaus (the
+    /// acceleration turns three times without resting), durations `vp`, `tc`, and the two
+    /// others fixed by the duration and the final acceleration.
+    Alternating(i8),
 }
 
 /// A profile of the families: parameter `vp` and plateau / cruise time `tc`.
@@ -117,6 +121,31 @@ impl PositionProblem {
         (p1 + tr.displacement, tau + tp + tr.duration, tau, tr)
     }
 
+    /// [`Family::Alternating`] with jerk `jm` (signed) and duration `t`: the sums
+    /// `t1 + t3` and `t2 + t4` fixed by the duration and the acceleration change.
+    #[inline]
+    pub fn alternating_sums(&self, jm: Real, t: Real) -> (Real, Real) {
+        let a = (self.af - self.a0) / jm;
+        (0.5 * (t + a), 0.5 * (t - a))
+    }
+
+    /// [`Family::Alternating`]: the end `(p, v)` for durations `t1`, `t2` (sums `s1`, `s2`).
+    #[inline]
+    pub fn alternating_end(
+        &self,
+        jm: Real,
+        t1: Real,
+        t2: Real,
+        s1: Real,
+        s2: Real,
+    ) -> (Real, Real) {
+        let (p, v, a) = integrate(0.0, self.v0, self.a0, jm, t1);
+        let (p, v, a) = integrate(p, v, a, -jm, t2);
+        let (p, v, a) = integrate(p, v, a, jm, (s1 - t1).max(0.0));
+        let (p, v, _) = integrate(p, v, a, -jm, (s2 - t2).max(0.0));
+        (p, v)
+    }
+
     /// The segments of a candidate, in time order.
     pub fn segments(&self, c: &Candidate) -> Segments {
         let mut out = ([(0.0, 0.0); 8], 0);
@@ -164,6 +193,15 @@ impl PositionProblem {
                 for k in 0..3 {
                     push(tr.j[k], tr.t[k]);
                 }
+            }
+            Family::Alternating(s) => {
+                let jm = Real::from(s) * self.lim.j_max;
+                let (t1, t2) = (c.vp, c.tc);
+                let (s1, s2) = self.alternating_sums(jm, c.duration);
+                push(jm, t1);
+                push(-jm, t2);
+                push(jm, s1 - t1);
+                push(-jm, s2 - t2);
             }
             Family::Tail(s) => {
                 let r = self.reversed();
@@ -331,6 +369,9 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     if ga == 0.0 {
         root(&mut s, xa);
     }
+    // The sample before `xa` (for two roots close together between three samples of the same
+    // sign: a local minimum of |g| at the middle one is refined by a bounded golden section).
+    let mut prev: Option<(Real, Real)> = None;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
         let w = hi - lo;
@@ -346,7 +387,53 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             } else if (ga < 0.0 && gb > 0.0) || (ga > 0.0 && gb < 0.0) {
                 let x = brent(g, xa, xb, ga, gb);
                 root(&mut s, x);
+                // Approaching this sign change, g may have crossed zero and come back between
+                // the two previous samples (a narrow dip at a breakpoint).
+                if let Some((xp, gp)) = prev
+                    && gp != 0.0
+                    && (gp > 0.0) == (ga > 0.0)
+                    && ga.abs() < gp.abs()
+                {
+                    let sg = ga.signum();
+                    let (xm, gm) = golden_min(|x| sg * g(x), xp, xa);
+                    if gm < 0.0 {
+                        let gm = sg * gm;
+                        root(&mut s, brent(g, xp, xm, gp, gm));
+                        root(&mut s, brent(g, xm, xa, gm, ga));
+                    }
+                }
+            } else if let Some((_, gp)) = prev
+                && ga != 0.0
+                && gp != 0.0
+                && (gp > 0.0) != (ga > 0.0)
+                && (gb > 0.0) == (ga > 0.0)
+                && ga.abs() < gb.abs()
+            {
+                // Just after a sign change, g may come back across zero and leave again
+                // between the next two samples (a narrow dip after a breakpoint).
+                let sg = ga.signum();
+                let (xm, gm) = golden_min(|x| sg * g(x), xa, xb);
+                if gm < 0.0 {
+                    let gm = sg * gm;
+                    root(&mut s, brent(g, xa, xm, ga, gm));
+                    root(&mut s, brent(g, xm, xb, gm, gb));
+                }
+            } else if let Some((xp, gp)) = prev
+                && ga != 0.0
+                && (gp > 0.0) == (ga > 0.0)
+                && (gb > 0.0) == (ga > 0.0)
+                && ga.abs() < gp.abs()
+                && ga.abs() <= gb.abs()
+            {
+                let sg = ga.signum();
+                let (xm, gm) = golden_min(|x| sg * g(x), xp, xb);
+                if gm < 0.0 {
+                    let gm = sg * gm;
+                    root(&mut s, brent(g, xp, xm, gp, gm));
+                    root(&mut s, brent(g, xm, xb, gm, gb));
+                }
             }
+            prev = Some((xa, ga));
             xa = xb;
             ga = gb;
         }
@@ -397,6 +484,37 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         }
     }
     Some(s)
+}
+
+/// Golden-section iterations of [`golden_min`] (the bracket shrinks to 0.618^60 ≈ 3e-13).
+const GOLDEN_ITERATIONS: usize = 60;
+
+/// A minimum `(x, f(x))` of `f` on `[a, b]` by a bounded golden section (exact for unimodal
+/// `f`; otherwise some local minimum).
+pub(crate) fn golden_min(f: impl Fn(Real) -> Real, mut a: Real, mut b: Real) -> (Real, Real) {
+    const R: Real = 0.618_033_988_749_894_8;
+    let mut c = b - R * (b - a);
+    let mut d = a + R * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..GOLDEN_ITERATIONS {
+        if fc < 0.0 || fd < 0.0 {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - R * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + R * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc < fd { (c, fc) } else { (d, fd) }
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
