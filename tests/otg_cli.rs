@@ -21,12 +21,15 @@ fn run(args: &[&str], input: &str) -> (bool, Vec<Value>) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("the binary starts");
-    child
-        .stdin
-        .take()
-        .expect("stdin is piped")
-        .write_all(input.as_bytes())
-        .expect("stdin takes the input");
+    let mut stdin = child.stdin.take().expect("stdin is piped");
+    match stdin.write_all(input.as_bytes()) {
+        Ok(()) => {}
+        // A tool that refuses its arguments may exit before it reads: its exit status and its
+        // output are what the tests assert, not whether the pipe was still open.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+        Err(e) => panic!("stdin takes the input: {e}"),
+    }
+    drop(stdin);
     let out = child.wait_with_output().expect("the binary runs");
     let lines = String::from_utf8(out.stdout)
         .expect("utf-8 output")

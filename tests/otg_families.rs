@@ -24,29 +24,10 @@ use rand::Rng;
 /// Relative duration tolerance against rsruckig.
 const REL: f64 = 1e-9;
 
-/// Cases (family, index) that fail today and keep issue #2 open; each is documented in the
-/// README's OTG section. The list is *strict*: a listed case that passes fails the test (remove
-/// it from the list), and every failure of an unlisted case fails the test as always. So the list
-/// can only shrink by fixing the algorithm, never hide a new failure. Indices are those of the
-/// seeded case streams (`OTG_SERVO_OTG_CASE=<index>` re-runs one), independent of the case count.
-const KNOWN_FAILURES: &[(&str, u64)] = &[
-    ("wide", 25711),
-    ("wide", 26989),
-    ("wide", 29031),
-    ("high", 7322),
-    ("target_va", 4913),
-];
-
-fn is_known_failure(family: &str, index: u64) -> bool {
-    KNOWN_FAILURES.contains(&(family, index))
-}
-
 #[derive(Default)]
 struct Tally {
     cases: usize,
     failures: usize,
-    /// Failures of cases listed in `KNOWN_FAILURES` (not counted in `failures`).
-    known_failures: usize,
     ruckig_errors: usize,
     ruckig_jerk_violations: usize,
     shorter: usize,
@@ -64,33 +45,11 @@ impl Tally {
         }
     }
 
-    /// Runs one case through `case`; a failure of a case in `KNOWN_FAILURES` is counted as
-    /// known, and a listed case that passes is a failure (strict).
-    fn run_case(&mut self, family: &str, index: u64, case: impl FnOnce(&mut Self)) {
-        let (failures, messages) = (self.failures, self.messages.len());
-        case(self);
-        if !is_known_failure(family, index) {
-            return;
-        }
-        if self.failures > failures {
-            self.failures = failures;
-            self.known_failures += 1;
-            if let Some(m) = self.messages.get_mut(messages) {
-                m.insert_str(0, "(known, listed) ");
-            }
-        } else {
-            self.fail(format!(
-                "{family} case {index} is listed in KNOWN_FAILURES but passes now: remove it"
-            ));
-        }
-    }
-
     fn report(&self, name: &str, secs: f64) {
         println!(
-            "| {name} | {} | {} | {} | {} | {} | {} | {:.1e} | {} | {} | {secs:.1} |",
+            "| {name} | {} | {} | {} | {} | {} | {:.1e} | {} | {} | {secs:.1} |",
             self.cases,
             self.failures,
-            self.known_failures,
             self.ruckig_errors,
             self.ruckig_jerk_violations,
             self.shorter,
@@ -111,10 +70,10 @@ impl Tally {
 
 fn header() {
     println!(
-        "\n| family | cases | failures | known failures (listed) | rsruckig errors | rsruckig jerk violations | shorter than \
+        "\n| family | cases | failures | rsruckig errors | rsruckig jerk violations | shorter than \
          rsruckig | max rel. duration mismatch | closed loops | sampled coarser (> 20 s) | s |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
 }
 
 /// Compares our duration with rsruckig's on the same case.
@@ -205,9 +164,7 @@ fn run(family: Family, default: usize) {
         }
         let mut rng = case_rng(family.seed(), index);
         let dofs = family.dofs(&mut rng);
-        tally.run_case(family.name(), index, |tally| {
-            with_dofs!(dofs, one(family, index, tally))
-        });
+        with_dofs!(dofs, one(family, index, &mut tally));
     }
     header();
     tally.report(family.name(), start.elapsed().as_secs_f64());
@@ -400,9 +357,7 @@ fn family_tracking() {
             continue;
         }
         let dofs = [1, 3, 6, 7][index as usize % 4];
-        tally.run_case("tracking", index, |tally| {
-            with_dofs!(dofs, episode(index, tally))
-        });
+        with_dofs!(dofs, episode(index, &mut tally));
     }
     header();
     tally.report("tracking", start.elapsed().as_secs_f64());
