@@ -433,16 +433,7 @@ fn plots(
             ),
         ],
     )?;
-    let tau_max: Vec<f64> = if scenario.osc.torque_limits.is_empty() {
-        scenario
-            .model
-            .joint_limits()
-            .iter()
-            .map(|l| l.effort)
-            .collect()
-    } else {
-        scenario.osc.torque_limits.clone()
-    };
+    let tau_max = scenario.torque_limits();
     let colors = [
         RED,
         BLUE,

@@ -2,3 +2,6 @@
 
 /// The scalar type of the whole crate (as in parry / rapier: a concrete alias, not a generic).
 pub type Real = f64;
+
+mod splitmix;
+pub use splitmix::SplitMix;

@@ -15,6 +15,7 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::Real;
+use crate::math::SplitMix;
 
 /// An invalid `[ball]` table.
 #[derive(Debug, Error, PartialEq)]
@@ -156,28 +157,6 @@ pub struct Segment {
     pub p0: Vector3<Real>,
     /// End point [m].
     pub p1: Vector3<Real>,
-}
-
-/// SplitMix64: a tiny seeded generator (the library does not depend on `rand`).
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> Real {
-        (self.next_u64() >> 11) as Real / (1u64 << 53) as Real
-    }
-
-    fn range(&mut self, r: [Real; 2]) -> Real {
-        r[0] + (r[1] - r[0]) * self.uniform()
-    }
 }
 
 /// The ball's scripted trajectory over `[0, duration]`.

@@ -189,16 +189,7 @@ impl Summary {
     pub fn new(scenario: &Scenario, reports: &[CycleReport]) -> Self {
         let t = scenario.supervisor.cycle_time;
         let axes = &scenario.supervisor.limits.axes;
-        let tau_max: Vec<Real> = if scenario.osc.torque_limits.is_empty() {
-            scenario
-                .model
-                .joint_limits()
-                .iter()
-                .map(|l| l.effort)
-                .collect()
-        } else {
-            scenario.osc.torque_limits.clone()
-        };
+        let tau_max = scenario.torque_limits();
         let joint_limits = scenario.model.joint_limits();
         let ws = &scenario.supervisor.workspace;
         let mut s = Summary {

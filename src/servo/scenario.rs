@@ -340,6 +340,16 @@ struct RawFault {
 }
 
 impl Scenario {
+    /// Joint torque limits used for reports [N·m]: the controller's own limits where the scenario
+    /// sets them, else the URDF's effort limits.
+    pub fn torque_limits(&self) -> Vec<Real> {
+        if self.osc.torque_limits.is_empty() {
+            self.model.joint_limits().iter().map(|l| l.effort).collect()
+        } else {
+            self.osc.torque_limits.clone()
+        }
+    }
+
     /// Reads and validates a scenario file; relative paths inside it (`robot.urdf`) are
     /// relative to the file's directory.
     ///

@@ -22,6 +22,7 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use crate::Real;
+use crate::math::SplitMix;
 use crate::vision::camera::{PinholeCamera, StereoRig};
 use crate::vision::error::{Camera, VisionError};
 use crate::vision::source::{Grab, StereoFrame, StereoSource};
@@ -229,24 +230,6 @@ pub struct GroundTruth {
     pub radius_right: Option<Real>,
     /// The fault injected into this frame, if any.
     pub fault: Option<Fault>,
-}
-
-/// SplitMix64: a tiny seeded generator for the scene layout (no dependency on `rand`).
-#[derive(Clone, Copy, Debug)]
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn uniform(&mut self) -> Real {
-        (self.next_u64() >> 11) as Real / (1u64 << 53) as Real
-    }
 }
 
 /// The synthetic stereo rig (see the module docs).
