@@ -1,6 +1,6 @@
 //! The control part of one cycle (supervisor + OTG + model update + QP) on the recorded inputs
 //! of a closed-loop run of the paper scenario (first 5 s: tracking with a moving ball).
-//! Worst cases: `cargo run --release --example servo_1_cycle_budget`.
+//! Worst cases: `cargo run --release --example 09_servo_cycle_budget`.
 
 use std::time::{Duration, Instant};
 

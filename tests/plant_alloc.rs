@@ -1,7 +1,7 @@
 //! The plant's hot calls other than the simulation step itself do not touch the heap:
 //! `measurement`, `command`, `set_ball_pose`, `set_occluder_pose`, `line_of_sight`.
 //! (`RapierPlant::step` runs rapier, which allocates; the figure is printed here and by the
-//! `plant_step_timing` example. A hardware interface has no such step.)
+//! `08_plant_step_timing` example. A hardware interface has no such step.)
 //!
 //! A counting global allocator counts heap operations made on the current thread while a
 //! thread-local flag is set (tests run on several threads).

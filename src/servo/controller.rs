@@ -1,5 +1,5 @@
 //! The control part of one cycle: supervisor → OTG → reference → QP controller. This is what
-//! the cycle budget measures (`benches/cycle.rs`, `examples/servo_1_cycle_budget.rs`).
+//! the cycle budget measures (`benches/cycle.rs`, `examples/09_servo_cycle_budget.rs`).
 
 use std::time::Instant;
 

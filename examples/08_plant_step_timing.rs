@@ -3,7 +3,7 @@
 //! 1 / 4 / 8 / 16 substeps and for its peer, one RK4 step of the model's ABA (what an exact plant
 //! does), measured side by side in one run.
 //!
-//! `cargo run --release --example plant_step_timing`
+//! `cargo run --release --example 08_plant_step_timing`
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -1,7 +1,7 @@
 //! Worst-case timing of `Osc::update` over ≥ 10 000 consecutive closed-loop cycles on the exact
 //! plant (criterion gives typical times only; this gives mean / p50 / p99 / max).
 //!
-//! `cargo run --release --example osc_timing [-- cycles]`
+//! `cargo run --release --example 06_osc_timing [-- cycles]`
 
 use std::time::Instant;
 

@@ -3,7 +3,7 @@
 //! inputs are replayed 4× through fresh controllers; prints mean, p99, p99.9 and max per
 //! stage against the 1 ms cycle.
 //!
-//! `cargo run --release --example servo_1_cycle_budget [-- SCENARIO [REPEATS]]`
+//! `cargo run --release --example 09_servo_cycle_budget [-- SCENARIO [REPEATS]]`
 
 use otg_servo::osc::JointState;
 use otg_servo::servo::{CycleStats, Scenario, ServoController, Simulation, tool_pose};

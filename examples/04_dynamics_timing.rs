@@ -3,7 +3,7 @@
 //! best round, µs per call), plus the worst cases criterion does not show: p99.9 and max of
 //! single-call times over 20 000 individually timed calls.
 //!
-//! `cargo run --release --example dynamics_timing [URDF] [FRAME]`; side by side with Pinocchio:
+//! `cargo run --release --example 04_dynamics_timing [URDF] [FRAME]`; side by side with Pinocchio:
 //! `bash tests/pinocchio_timing.sh`.
 
 use std::hint::black_box;

@@ -1,7 +1,7 @@
 //! The controller's per-cycle model update on the LWR IV, once: load the URDF, then
 //! `compute_all_terms` + frame Jacobian + J̇q̇, and print the pieces the task-space QP uses.
 //!
-//! `cargo run --release --example model_update`
+//! `cargo run --release --example 03_model_update`
 
 use nalgebra::Matrix6xX;
 use otg_servo::model::{

@@ -6,7 +6,7 @@
 //! so that the figure is the whole cost, and it does not count time spent waiting for a
 //! core on a loaded machine), and the position error.
 //!
-//! Run: `cargo run --release --example vision_1_tracking`.
+//! Run: `cargo run --release --example 07_vision_tracking`.
 
 use nalgebra::{Point3, Vector3};
 use otg_servo::vision::{

@@ -3,7 +3,7 @@
 //! several solver settings and (b) the (q̈, τ) QP with 14 variables and the dynamics as an
 //! equality, built from the same data. Prints median / p99 / max solve times and the ratio.
 //!
-//! `cargo run --release --example osc_formulations [-- cycles]`
+//! `cargo run --release --example 05_osc_formulations [-- cycles]`
 
 use std::time::Instant;
 
