@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Side-by-side per-call timing: otg-servo (examples/04_04_dynamics_timing.rs) vs Pinocchio's C++
+# Side-by-side per-call timing: otg-servo (examples/04_dynamics_timing.rs) vs Pinocchio's C++
 # (tests/pinocchio_timing.cpp, compiled against the `pin` wheel), same URDF, same call pattern,
 # run alternately ROUNDS times in one session; prints the medians and the ratio ours / Pinocchio.
 # Needs: pip install pin cmeel-eigen; g++. Usage: bash tests/pinocchio_timing.sh [ROUNDS]

@@ -50,7 +50,7 @@
 //!
 //! **Why q̈ only:** the (q̈, τ) QP with the dynamics as 7 equality rows has 14 variables and
 //! the same inequalities; on the same recorded problems clarabel needs the same number of
-//! iterations but each costs more (ratio in the README, `examples/05_05_osc_formulations.rs`).
+//! iterations but each costs more (ratio in the README, `examples/05_osc_formulations.rs`).
 //!
 //! ## Joint limits as q̈ bounds over a horizon
 //!
