@@ -3,10 +3,10 @@
 //! A counting global allocator counts allocations made on the current thread while a
 //! thread-local flag is set (tests run on several threads).
 
-mod model_support;
+mod alloc_support;
+use alloc_support::heap_operations;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod model_support;
 
 use model_support::{models, random_state, rng};
 use nalgebra::Matrix6xX;
@@ -18,53 +18,10 @@ use otg_servo::model::{
     nonlinear_effects, rnea,
 };
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    // `try_with`: the allocator may run while thread-locals are being torn down.
-    let _ = COUNTING.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note();
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Heap operations made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    COUNTING.with(|on| on.set(true));
-    f();
-    COUNTING.with(|on| on.set(false));
-    COUNT.with(|c| c.get())
-}
-
 #[test]
 fn the_counter_sees_an_allocation() {
     // The test below could not fail if the counter were blind.
-    let n = allocations(|| {
+    let n = heap_operations(|| {
         let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(16));
         std::hint::black_box(v);
     });
@@ -82,7 +39,7 @@ fn no_algorithm_allocates() {
         for _ in 0..20 {
             let (q, v, a) = random_state(&model, &mut r);
             let mut x = a.clone();
-            let n = allocations(|| {
+            let n = heap_operations(|| {
                 forward_kinematics(&model, &mut d, &q).unwrap();
                 std::hint::black_box(frame_placement(&model, &d, frame));
                 forward_kinematics_velocity(&model, &mut d, &q, &v).unwrap();

@@ -3,10 +3,10 @@
 //! A counting global allocator counts allocations made on the current thread while a
 //! thread-local flag is set (tests run on several threads).
 
-mod osc_support;
+mod alloc_support;
+use alloc_support::{count, heap_operations};
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod osc_support;
 
 use nalgebra::Vector3;
 use osc_support::{Q0, config, lwr, tool_pose};
@@ -15,59 +15,9 @@ use otg_servo::osc::{JointState, Osc, Workspace};
 use otg_servo::otg::CartesianReference;
 use otg_servo::plant::ExactPlant;
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-    static BYTES: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note(bytes: usize) {
-    let _ = COUNTING.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-            let _ = BYTES.try_with(|c| c.set(c.get() + bytes));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note(layout.size());
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note(0);
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note(new_size);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Heap operations (allocations + frees + reallocations) made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    allocations_and_bytes(f).0
-}
-
-/// Heap operations and bytes requested by `f` on this thread.
-fn allocations_and_bytes(f: impl FnOnce()) -> (usize, usize) {
-    COUNT.with(|c| c.set(0));
-    BYTES.with(|c| c.set(0));
-    COUNTING.with(|on| on.set(true));
-    f();
-    COUNTING.with(|on| on.set(false));
-    (COUNT.with(|c| c.get()), BYTES.with(|c| c.get()))
-}
-
 #[test]
 fn the_counter_sees_an_allocation() {
-    let n = allocations(|| {
+    let n = heap_operations(|| {
         let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(16));
         std::hint::black_box(v);
     });
@@ -111,17 +61,17 @@ fn the_cycle_outside_clarabel_solve_does_not_allocate() {
     let mut solves = 0;
     for _ in 0..200 {
         let state = plant.state().clone();
-        outside += allocations(|| {
+        outside += heap_operations(|| {
             osc.update_model(&reference, &state).unwrap();
             osc.assemble_qp(&reference, &state).unwrap();
         });
         rows = rows.max(osc.report().collision_rows);
-        solves += allocations(|| {
+        solves += heap_operations(|| {
             osc.solve_qp(&state, &mut tau);
         });
-        outside += allocations(|| plant.step(&tau, 1e-3).unwrap());
+        outside += heap_operations(|| plant.step(&tau, 1e-3).unwrap());
     }
-    outside += allocations(|| {
+    outside += heap_operations(|| {
         osc.update(&nan_reference, plant.state(), &mut tau);
         osc.update(&reference, &bad_state, &mut tau);
     });
@@ -152,11 +102,11 @@ fn clarabel_solve_makes_at_most_one_allocation_per_call() {
     for _ in 0..100 {
         osc.update_model(&reference, &state).unwrap();
         osc.assemble_qp(&reference, &state).unwrap();
-        let (o, b) = allocations_and_bytes(|| {
+        let ((), c) = count(|| {
             osc.solve_qp(&state, &mut tau);
         });
-        ops += o;
-        bytes += b;
+        ops += c.heap_operations();
+        bytes += c.bytes;
     }
     println!(
         "clarabel solve(): {:.2} heap operations, {:.0} bytes requested per call",

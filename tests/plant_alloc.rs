@@ -6,54 +6,13 @@
 //! A counting global allocator counts heap operations made on the current thread while a
 //! thread-local flag is set (tests run on several threads).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod alloc_support;
+use alloc_support::heap_operations;
 
 use nalgebra::{Isometry3, Point3, SVector, Translation3, UnitQuaternion};
 use otg_servo::model::Model;
 use otg_servo::plant::{Plant, RapierConfig, RapierPlant};
 use rapier3d_f64::prelude::SharedShape;
-
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    let _ = COUNTING.try_with(|on| {
-        if on.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note();
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    COUNTING.with(|on| on.set(true));
-    f();
-    COUNTING.with(|on| on.set(false));
-    COUNT.with(|c| c.get())
-}
 
 type V7 = SVector<f64, 7>;
 
@@ -92,7 +51,7 @@ fn hot_calls_do_not_allocate() {
     let camera = Point3::new(1.5, 0.0, 1.0);
     let ball = Point3::new(0.5, 0.0, 0.8);
     let mut sink = 0.0;
-    let n = allocations(|| {
+    let n = heap_operations(|| {
         for k in 0..100 {
             let m = p.measurement();
             sink += m.q[0];
@@ -104,7 +63,7 @@ fn hot_calls_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "{n} heap operations in the hot calls");
-    let per_step = allocations(|| {
+    let per_step = heap_operations(|| {
         for _ in 0..10 {
             p.step();
         }

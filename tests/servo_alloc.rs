@@ -2,44 +2,16 @@
 //! Allocations of the control part of the cycle, counted by a global allocator armed on this
 //! thread only, over the cycles of a recorded closed-loop run replayed through a fresh
 //! controller: supervisor + OTG + glue allocate nothing; the QP controller allocates only what
-//! clarabel's `solve` allocates for its internal timers (one allocation per solve, found by a
-//! backtrace; a known problem of the osc stage, reported).
+//! clarabel's `solve` allocates for its internal timers (one allocation per solve; a known
+//! problem of the osc stage, reported).
 
+mod alloc_support;
 mod servo_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use alloc_support::allocations;
 
 use otg_servo::osc::JointState;
 use otg_servo::servo::{ServoController, Simulation, inverse_kinematics, tool_pose};
-
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn the_control_part_does_not_allocate() {
@@ -66,14 +38,15 @@ fn the_control_part_does_not_allocate() {
     for (k, c) in cycles.iter().enumerate() {
         joint.q.copy_from_slice(&c.q);
         joint.v.copy_from_slice(&c.v);
-        ARMED.with(|a| a.set(k >= 10));
-        let (_, _, reference, _) = controller.plan(c.time, c.measurement.as_ref());
-        ARMED.with(|a| a.set(false));
-        plan_allocations += COUNT.with(|n| n.replace(0));
-        ARMED.with(|a| a.set(k >= 10));
-        let (_, tau) = controller.control(&reference, &joint);
-        ARMED.with(|a| a.set(false));
-        osc_allocations += COUNT.with(|n| n.replace(0));
+        let counted = k >= 10;
+        let mut reference = None;
+        let n = allocations(|| reference = Some(controller.plan(c.time, c.measurement.as_ref()).2));
+        let reference = reference.expect("planned");
+        plan_allocations += if counted { n } else { 0 };
+        let mut tau = None;
+        let n = allocations(|| tau = Some(controller.control(&reference, &joint).1));
+        let tau = tau.expect("controlled");
+        osc_allocations += if counted { n } else { 0 };
         // The replay reproduces the closed loop exactly.
         assert_eq!(tau, c.tau, "cycle {k}");
     }

@@ -2,10 +2,10 @@
 //! allocate. A counting global allocator counts allocations made on this test's thread while
 //! the flag is set (tests run on several threads).
 
-mod target_common;
+mod alloc_support;
+use alloc_support::allocations;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod target_common;
 
 use nalgebra::Vector3;
 use otg_servo::Real;
@@ -13,45 +13,9 @@ use otg_servo::target::{MotionState, Supervisor, SupervisorConfig, adapt_target}
 use otg_servo::vision::TargetMeasurement;
 use target_common::{T, meas};
 
-struct Counting;
-
-thread_local! {
-    static ACTIVE: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ACTIVE.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ACTIVE.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
-
-fn counted<R>(f: impl FnOnce() -> R) -> (R, u64) {
-    COUNT.with(|c| c.set(0));
-    ACTIVE.with(|a| a.set(true));
-    let r = f();
-    ACTIVE.with(|a| a.set(false));
-    (r, COUNT.with(|c| c.get()))
-}
-
 #[test]
 fn the_counter_counts() {
-    let (_, n) = counted(|| vec![1u8; 16]);
+    let n = allocations(|| drop(std::hint::black_box(vec![1u8; 16])));
     assert_eq!(n, 1);
 }
 
@@ -77,12 +41,12 @@ fn measurements() -> Vec<TargetMeasurement> {
         .collect()
 }
 
-fn run(config_text: &str) -> u64 {
+fn run(config_text: &str) -> usize {
     let config = SupervisorConfig::from_toml_str(config_text).unwrap();
     let mut sup = Supervisor::new(config);
     let ms = measurements();
     let mut state = MotionState::at_rest(Vector3::new(-0.449718, 0.0, 0.531362));
-    let (_, n) = counted(|| {
+    allocations(|| {
         for i in 0..10_000 {
             let now = i as Real * T;
             // Frames stop between 4 and 5 s: watchdog and recovery paths.
@@ -99,8 +63,7 @@ fn run(config_text: &str) -> u64 {
                 std::hint::black_box(e);
             }
         }
-    });
-    n
+    })
 }
 
 #[test]
@@ -123,7 +86,7 @@ fn adapt_and_project_do_not_allocate() {
         velocity: Vector3::new(0.3, 0.1, 0.2),
         acceleration: Vector3::new(-1.0, 0.0, 0.5),
     };
-    let (_, n) = counted(|| {
+    let n = allocations(|| {
         for i in 0..1000 {
             let x = i as Real * 0.003 - 1.5;
             let p = config
