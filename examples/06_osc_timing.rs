@@ -1,7 +1,10 @@
 //! Worst-case timing of `Osc::update` over ≥ 10 000 consecutive closed-loop cycles on the exact
-//! plant (criterion gives typical times only; this gives mean / p50 / p99 / max).
+//! plant (criterion gives typical times only; this gives mean / p50 / p99 / max), with the
+//! split of the cycles over the QP's solution paths (equality-free fast path, warm active-set
+//! step, clarabel) and the timing per path.
 //!
-//! `cargo run --release --example 06_osc_timing [-- cycles]`
+//! `cargo run --release --example 06_osc_timing [-- cycles [clarabel]]` (`clarabel`: every
+//! cycle through clarabel, the previous behaviour, for a side-by-side run)
 
 use std::time::Instant;
 
@@ -9,7 +12,7 @@ use anyhow::Context;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use otg_servo::limits::collision::{Obstacle, SelfCollision};
 use otg_servo::model::{Data, Model, forward_kinematics, frame_placement};
-use otg_servo::osc::{Osc, OscConfig, Workspace};
+use otg_servo::osc::{Osc, OscConfig, QpMethod, QpPath, Workspace};
 use otg_servo::otg::CartesianReference;
 use otg_servo::plant::ExactPlant;
 
@@ -24,6 +27,7 @@ fn main() -> anyhow::Result<()> {
         Some(s) => s.parse().context("cycles must be a number")?,
         None => 10_000,
     };
+    let clarabel_only = std::env::args().nth(2).as_deref() == Some("clarabel");
     let model = Model::from_urdf(LWR)?;
     let mut d = Data::new(&model);
     forward_kinematics(&model, &mut d, &Q0)?;
@@ -35,9 +39,19 @@ fn main() -> anyhow::Result<()> {
         )),
     );
     println!(
-        "{:<34} {:>9} {:>9} {:>9} {:>9} {:>6} {:>9}",
-        "scenario", "mean µs", "p50 µs", "p99 µs", "max µs", "iters", "fallbacks"
+        "{:<34} {:>9} {:>9} {:>9} {:>9} {:>6} {:>9} {:>7} {:>7} {:>7}",
+        "scenario",
+        "mean µs",
+        "p50 µs",
+        "p99 µs",
+        "max µs",
+        "iters",
+        "fallbacks",
+        "fast %",
+        "aset %",
+        "clar %"
     );
+    let mut per_path = Vec::new();
     for scenario in [
         "free (torque + joint rows)",
         "constrained (+ws, +collision)",
@@ -60,17 +74,29 @@ fn main() -> anyhow::Result<()> {
                 0.05,
             )];
         }
+        if clarabel_only {
+            config.solver.method = QpMethod::Clarabel;
+        }
         let mut osc = Osc::new(&model, config)?;
         let mut plant = ExactPlant::new(&model, &Q0, &[0.0; 7])?;
         let mut tau = [0.0; 7];
         let mut times = Vec::with_capacity(cycles);
+        // Times per path: fast, active set, clarabel.
+        let mut by_path: [Vec<f64>; 3] = Default::default();
         let (mut iters, mut fallbacks) = (0u64, 0usize);
         for k in 0..cycles {
             let t = k as f64 * 1e-3;
             let r = circle(&centre, t);
             let start = Instant::now();
             let status = osc.update(&r, plant.state(), &mut tau);
-            times.push(start.elapsed().as_secs_f64() * 1e6);
+            let us = start.elapsed().as_secs_f64() * 1e6;
+            times.push(us);
+            match osc.report().path {
+                QpPath::Unconstrained => by_path[0].push(us),
+                QpPath::ActiveSet => by_path[1].push(us),
+                QpPath::Clarabel => by_path[2].push(us),
+                QpPath::NotSolved => {}
+            }
             iters += u64::from(osc.report().iterations);
             fallbacks += usize::from(!status.is_solved());
             plant.step(&tau, 1e-3)?;
@@ -78,16 +104,46 @@ fn main() -> anyhow::Result<()> {
         let mean = times.iter().sum::<f64>() / cycles as f64;
         times.sort_by(f64::total_cmp);
         let pct = |p: f64| times[((cycles as f64 - 1.0) * p).round() as usize];
+        let share = |v: &Vec<f64>| 100.0 * v.len() as f64 / cycles as f64;
         println!(
-            "{:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>6.1} {:>9}",
+            "{:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>6.2} {:>9} {:>7.2} {:>7.2} {:>7.2}",
             scenario,
             mean,
             pct(0.5),
             pct(0.99),
             times[cycles - 1],
             iters as f64 / cycles as f64,
-            fallbacks
+            fallbacks,
+            share(&by_path[0]),
+            share(&by_path[1]),
+            share(&by_path[2]),
         );
+        per_path.push((scenario, by_path));
+    }
+    println!();
+    println!(
+        "{:<34} {:<12} {:>7} {:>9} {:>9} {:>9} {:>9}",
+        "per path", "path", "cycles", "mean µs", "p50 µs", "p99 µs", "max µs"
+    );
+    for (scenario, by_path) in &mut per_path {
+        for (name, v) in ["fast", "active set", "clarabel"].iter().zip(by_path.iter_mut()) {
+            if v.is_empty() {
+                continue;
+            }
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            let pct = |p: f64| v[((n as f64 - 1.0) * p).round() as usize];
+            println!(
+                "{:<34} {:<12} {:>7} {:>9.1} {:>9.1} {:>9.1} {:>9.1}",
+                scenario,
+                name,
+                n,
+                v.iter().sum::<f64>() / n as f64,
+                pct(0.5),
+                pct(0.99),
+                v[n - 1]
+            );
+        }
     }
     Ok(())
 }

@@ -3,12 +3,13 @@
 
 mod osc_support;
 
-use clarabel::solver::SolverStatus;
 use nalgebra::Vector3;
 use osc_support::{Q0, config, lwr, tool_pose};
 use otg_servo::limits::collision::{CollisionError, Obstacle};
 use otg_servo::model::{Data, generalized_gravity};
-use otg_servo::osc::{FallbackReason, JointState, Osc, OscError, OscStatus, Workspace};
+use otg_servo::osc::{
+    FallbackReason, JointState, Osc, OscError, OscStatus, QpMethod, QpPath, SolverFailure, Workspace,
+};
 use otg_servo::otg::CartesianReference;
 
 /// τ = clamp(g(q) − D q̇, ±τ_max), computed here from the model.
@@ -33,6 +34,8 @@ fn forced_solver_failure_gives_the_fallback_torque() {
     let model = lwr();
     let mut cfg = config();
     cfg.solver.max_iter = 1;
+    // clarabel every cycle: the active-set step would solve this QP without it.
+    cfg.solver.method = QpMethod::Clarabel;
     let mut osc = Osc::new(&model, cfg).unwrap();
     let s = moving_state();
     let mut goal = tool_pose(&model, &Q0);
@@ -41,7 +44,7 @@ fn forced_solver_failure_gives_the_fallback_torque() {
     let status = osc.update(&CartesianReference::at_rest(0.0, goal), &s, &mut tau);
     assert_eq!(
         status,
-        OscStatus::Fallback(FallbackReason::Solver(SolverStatus::MaxIterations))
+        OscStatus::Fallback(FallbackReason::Solver(SolverFailure::MaxIterations))
     );
     let expected = expected_fallback(s.q.as_slice(), s.v.as_slice(), 5.0, osc.torque_limits());
     for i in 0..7 {
@@ -52,6 +55,29 @@ fn forced_solver_failure_gives_the_fallback_torque() {
             expected[i]
         );
     }
+}
+
+/// The same QP with the active-set step on: solved without clarabel (its iteration limit of 1
+/// does not matter), so the step really replaces the solver on such cycles.
+#[test]
+fn the_active_set_step_solves_without_clarabel() {
+    let model = lwr();
+    let mut cfg = config();
+    cfg.solver.max_iter = 1;
+    let mut osc = Osc::new(&model, cfg).unwrap();
+    let s = moving_state();
+    let mut goal = tool_pose(&model, &Q0);
+    goal.translation.vector.x += 0.05;
+    let mut tau = [f64::NAN; 7];
+    let status = osc.update(&CartesianReference::at_rest(0.0, goal), &s, &mut tau);
+    assert_eq!(status, OscStatus::Solved);
+    let report = *osc.report();
+    assert!(
+        matches!(report.path, QpPath::Unconstrained | QpPath::ActiveSet),
+        "{report:?}"
+    );
+    assert_eq!(report.iterations, 0);
+    assert!(tau.iter().all(|t| t.is_finite()));
 }
 
 #[test]
@@ -74,7 +100,7 @@ fn infeasible_constraints_give_the_fallback_torque() {
         matches!(
             status,
             OscStatus::Fallback(FallbackReason::Solver(
-                SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
+                SolverFailure::PrimalInfeasible | SolverFailure::AlmostPrimalInfeasible
             ))
         ),
         "{status:?}"

@@ -102,6 +102,18 @@ impl Default for JointLimitConfig {
     }
 }
 
+/// How [`Osc::update`](super::Osc::update) solves its QP.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QpMethod {
+    /// First the exact active-set step warm-started from the previous cycle's active rows
+    /// (the equality-free optimum when none was active), accepted only with verified KKT
+    /// conditions; clarabel when it misses. Default.
+    #[default]
+    ActiveSetThenClarabel,
+    /// clarabel every cycle.
+    Clarabel,
+}
+
 /// Settings handed to clarabel (the rest are clarabel's defaults, with presolve off so that the
 /// in-place `update_*` calls are allowed).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,6 +128,11 @@ pub struct SolverConfig {
     /// clarabel's iterative refinement of each KKT solve. Default off: measured 0.6× the solve
     /// time at the same iteration count and accuracy (`examples/05_05_osc_formulations.rs`).
     pub iterative_refinement: bool,
+    /// Which solver path to take. Default [`QpMethod::ActiveSetThenClarabel`].
+    pub method: QpMethod,
+    /// Working-set changes the active-set step may make before it gives up and clarabel is
+    /// called. Default 8.
+    pub active_set_corrections: u32,
 }
 
 impl Default for SolverConfig {
@@ -125,6 +142,8 @@ impl Default for SolverConfig {
             tolerance: 1e-7,
             equilibrate: false,
             iterative_refinement: false,
+            method: QpMethod::ActiveSetThenClarabel,
+            active_set_corrections: 8,
         }
     }
 }

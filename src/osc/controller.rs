@@ -8,8 +8,9 @@ use clarabel::solver::{
 };
 use nalgebra::{DMatrix, DVector, Matrix6xX, UnitQuaternion, Vector3, Vector6};
 
-use super::config::{OscConfig, OscError, non_negative, per_joint, positive};
-use super::status::{FallbackReason, JointState, OscReport, OscStatus};
+use super::active_set::ActiveSet;
+use super::config::{OscConfig, OscError, QpMethod, non_negative, per_joint, positive};
+use super::status::{FallbackReason, JointState, OscReport, OscStatus, QpPath, SolverFailure};
 use super::workspace::Workspace;
 use crate::limits::collision::{CollisionModel, Proximity};
 use crate::math::Real;
@@ -121,6 +122,13 @@ pub struct Osc {
     a_colptr: Vec<usize>,
     a_rowval: Vec<usize>,
     solver: DefaultSolver<Real>,
+    active_set: ActiveSet,
+    /// Rows active at the last solution (the next cycle's working-set guess), at most nv.
+    warm: Vec<usize>,
+    /// The last solution: q̈, slacks `b − A q̈`, duals (whichever path produced it).
+    x: Vec<Real>,
+    s: Vec<Real>,
+    z: Vec<Real>,
     report: OscReport,
     stage: Stage,
 }
@@ -433,6 +441,11 @@ impl Osc {
             a_colptr,
             a_rowval,
             solver,
+            active_set: ActiveSet::new(n, layout.rows),
+            warm: Vec::with_capacity(n),
+            x: vec![0.0; n],
+            s: vec![0.0; layout.rows],
+            z: vec![0.0; layout.rows],
             report: OscReport::default(),
             stage: Stage::Empty,
             config,
@@ -464,7 +477,9 @@ impl Osc {
         &self.report
     }
 
-    /// The QP of the last update (dense copies of P, c, A, b and clarabel's solution).
+    /// The QP of the last update (dense copies of P, c, A, b) and its solution, from whichever
+    /// path solved it ([`OscReport::path`]): on the active-set paths `s = max(b − A q̈, 0)` and
+    /// `z` the verified multipliers (zero off the active rows).
     pub fn qp(&self) -> QpView<'_> {
         QpView {
             layout: self.layout,
@@ -472,9 +487,9 @@ impl Osc {
             c: &self.c,
             a: &self.a,
             b: &self.b,
-            x: &self.solver.solution.x,
-            s: &self.solver.solution.s,
-            z: &self.solver.solution.z,
+            x: &self.x,
+            s: &self.s,
+            z: &self.z,
         }
     }
 
@@ -571,6 +586,9 @@ impl Osc {
         let n = self.n;
         self.stage = Stage::Empty;
         self.report.iterations = 0;
+        self.report.path = QpPath::NotSolved;
+        self.report.active_rows = 0;
+        self.report.active_set_corrections = 0;
         self.report.collision_rows = 0;
         self.report.min_distance = Real::INFINITY;
         if state.q.len() != n || state.v.len() != n {
@@ -596,9 +614,9 @@ impl Osc {
         Ok(())
     }
 
-    /// Stage 2 of [`Osc::update`]: task acceleration, cost and constraint assembly, written into
-    /// clarabel in place (`update_P/q/A/b`). Needs a successful [`Osc::update_model`] with the
-    /// same inputs. Hot path: no allocation.
+    /// Stage 2 of [`Osc::update`]: task acceleration, cost and constraint assembly into the
+    /// dense P, c, A, b (handed to clarabel by [`Osc::solve_qp`] only when clarabel is needed).
+    /// Needs a successful [`Osc::update_model`] with the same inputs. Hot path: no allocation.
     pub fn assemble_qp(
         &mut self,
         reference: &CartesianReference,
@@ -608,14 +626,6 @@ impl Osc {
             return Err(FallbackReason::StageOrder);
         }
         self.assemble(reference, state.q.as_slice(), state.v.as_slice());
-        scatter_upper(&self.p, &mut self.p_nz);
-        scatter(&self.a, &self.a_colptr, &self.a_rowval, &mut self.a_nz);
-        self.solver
-            .update_P(&self.p_nz)
-            .and_then(|()| self.solver.update_q(&self.c))
-            .and_then(|()| self.solver.update_A(&self.a_nz))
-            .and_then(|()| self.solver.update_b(&self.b))
-            .map_err(|_| FallbackReason::Solver(SolverStatus::Unsolved))?;
         self.stage = Stage::Assembled;
         Ok(())
     }
@@ -765,10 +775,15 @@ impl Osc {
         }
     }
 
-    /// Stage 3 of [`Osc::update`]: clarabel's `solve()` and `τ = M q̈ + h` into `torques`
-    /// (the fallback torque on failure). Needs a successful [`Osc::assemble_qp`]. clarabel's
-    /// `solve()` makes one allocation and one free per call (its internal timers, measured by
-    /// `tests/osc_alloc.rs`); the rest allocates nothing.
+    /// Stage 3 of [`Osc::update`]: the QP's solution and `τ = M q̈ + h` into `torques` (the
+    /// fallback torque on failure). Needs a successful [`Osc::assemble_qp`].
+    ///
+    /// With [`QpMethod::ActiveSetThenClarabel`] the exact active-set step runs first (the
+    /// equality-free optimum, or the previous cycle's active rows as equalities, with bounded
+    /// corrections; accepted only on verified KKT conditions, see the module docs); only when
+    /// it misses are P, c, A, b written into clarabel (`update_P/q/A/b`) and `solve()` called.
+    /// The active-set paths allocate nothing; clarabel's `solve()` makes one allocation and one
+    /// free per call (its timer tree, `tests/osc_alloc.rs`).
     pub fn solve_qp(&mut self, state: &JointState, torques: &mut [Real]) -> OscStatus {
         if torques.len() != self.n {
             return OscStatus::Fallback(FallbackReason::DimensionMismatch);
@@ -777,13 +792,12 @@ impl Osc {
             return self.fail(FallbackReason::StageOrder, state, torques);
         }
         self.stage = Stage::Empty;
-        self.solver.solve();
-        let sol = &self.solver.solution;
-        self.report.iterations = sol.iterations;
-        let status = match sol.status {
-            SolverStatus::Solved => OscStatus::Solved,
-            SolverStatus::AlmostSolved => OscStatus::AlmostSolved,
-            other => return self.fail(FallbackReason::Solver(other), state, torques),
+        let status = match self.solve_active_set() {
+            Some(status) => status,
+            None => match self.solve_clarabel() {
+                Ok(status) => status,
+                Err(reason) => return self.fail(reason, state, torques),
+            },
         };
         let m = self.data.mass_matrix();
         let h = self.data.nle();
@@ -791,15 +805,95 @@ impl Osc {
         for i in 0..self.n {
             let mut t = h[i];
             for j in 0..self.n {
-                t += m[(i, j)] * sol.x[j];
+                t += m[(i, j)] * self.x[j];
             }
             finite &= t.is_finite();
             torques[i] = t.clamp(-self.tau_max[i], self.tau_max[i]);
         }
         if !finite {
+            self.warm.clear();
             return self.fail(FallbackReason::NonFiniteTorque, state, torques);
         }
         status
+    }
+
+    /// The active-set step from the previous cycle's active rows; `None` when it is off or
+    /// misses (then clarabel is called).
+    fn solve_active_set(&mut self) -> Option<OscStatus> {
+        let cfg = self.config.solver;
+        if cfg.method != QpMethod::ActiveSetThenClarabel {
+            return None;
+        }
+        let outcome = self.active_set.solve(
+            &self.p,
+            &self.c,
+            &self.a,
+            &self.b,
+            &self.warm,
+            cfg.active_set_corrections,
+        );
+        self.report.active_set_corrections = self.active_set.corrections();
+        if outcome.is_err() {
+            return None;
+        }
+        self.x.copy_from_slice(self.active_set.x());
+        self.z.fill(0.0);
+        self.warm.clear();
+        let (rows, lambda) = self.active_set.active();
+        for (&r, &l) in rows.iter().zip(lambda) {
+            self.z[r] = l;
+            self.warm.push(r);
+        }
+        for r in 0..self.layout.rows {
+            let mut ax = 0.0;
+            for j in 0..self.n {
+                ax += self.a[(r, j)] * self.x[j];
+            }
+            self.s[r] = (self.b[r] - ax).max(0.0);
+        }
+        self.report.active_rows = rows.len();
+        self.report.path = if rows.is_empty() {
+            QpPath::Unconstrained
+        } else {
+            QpPath::ActiveSet
+        };
+        Some(OscStatus::Solved)
+    }
+
+    /// P, c, A, b into clarabel in place, `solve()`, the solution copied out and the active
+    /// rows (`z > s`) kept as the next cycle's guess.
+    fn solve_clarabel(&mut self) -> Result<OscStatus, FallbackReason> {
+        self.warm.clear();
+        scatter_upper(&self.p, &mut self.p_nz);
+        scatter(&self.a, &self.a_colptr, &self.a_rowval, &mut self.a_nz);
+        self.solver
+            .update_P(&self.p_nz)
+            .and_then(|()| self.solver.update_q(&self.c))
+            .and_then(|()| self.solver.update_A(&self.a_nz))
+            .and_then(|()| self.solver.update_b(&self.b))
+            .map_err(|_| FallbackReason::Solver(SolverFailure::Unsolved))?;
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        self.report.iterations = sol.iterations;
+        self.report.path = QpPath::Clarabel;
+        if let Some(failure) = SolverFailure::from_clarabel(sol.status) {
+            return Err(FallbackReason::Solver(failure));
+        }
+        let status = if sol.status == SolverStatus::Solved {
+            OscStatus::Solved
+        } else {
+            OscStatus::AlmostSolved
+        };
+        self.x.copy_from_slice(&sol.x);
+        self.s.copy_from_slice(&sol.s);
+        self.z.copy_from_slice(&sol.z);
+        for r in 0..self.layout.rows {
+            if self.z[r] > self.s[r] && self.warm.len() < self.n {
+                self.warm.push(r);
+            }
+        }
+        self.report.active_rows = self.warm.len();
+        Ok(status)
     }
 }
 

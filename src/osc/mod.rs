@@ -100,14 +100,16 @@
 //! and one free (404 bytes) per call** (clarabel 0.11.1 resets its internal timer tree each
 //! solve); `tests/osc_alloc.rs` proves the rest allocation-free and bounds clarabel's figure.
 
+mod active_set;
 mod config;
 mod controller;
 mod status;
 mod workspace;
 
 pub use config::{
-    JointLimitConfig, OscConfig, OscError, PostureConfig, SolverConfig, TaskGains, TaskWeights,
+    JointLimitConfig, OscConfig, OscError, PostureConfig, QpMethod, SolverConfig, TaskGains,
+    TaskWeights,
 };
 pub use controller::{Osc, QpLayout, QpView, orientation_error};
-pub use status::{FallbackReason, JointState, OscReport, OscStatus};
+pub use status::{FallbackReason, JointState, OscReport, OscStatus, QpPath, SolverFailure};
 pub use workspace::Workspace;

@@ -55,8 +55,8 @@ pub enum FallbackReason {
     DimensionMismatch,
     /// The model update failed.
     Model(DynamicsError),
-    /// clarabel ended with this status (infeasible, iteration limit, numerical error, …).
-    Solver(SolverStatus),
+    /// clarabel ended without a solution, for this reason.
+    Solver(SolverFailure),
     /// The solution gave a NaN or infinite torque.
     NonFiniteTorque,
     /// A stage method ([`Osc::assemble_qp`](super::Osc::assemble_qp),
@@ -64,11 +64,76 @@ pub enum FallbackReason {
     StageOrder,
 }
 
+/// Why clarabel ended without a (possibly reduced-accuracy) solution: clarabel's status
+/// without its two solved cases, in the crate's own type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverFailure {
+    /// The constraints admit no q̈ (certificate found).
+    PrimalInfeasible,
+    /// The cost is unbounded below (cannot happen with P positive definite).
+    DualInfeasible,
+    /// Infeasible to reduced accuracy.
+    AlmostPrimalInfeasible,
+    /// Unbounded to reduced accuracy.
+    AlmostDualInfeasible,
+    /// The iteration limit [`SolverConfig::max_iter`](super::SolverConfig::max_iter) was hit.
+    MaxIterations,
+    /// clarabel's time limit was hit.
+    MaxTime,
+    /// A numerical error (factorization failure) inside clarabel.
+    NumericalError,
+    /// clarabel stopped making progress.
+    InsufficientProgress,
+    /// The problem could not be handed to clarabel, or clarabel returned no status.
+    Unsolved,
+}
+
+impl SolverFailure {
+    /// The failure for a clarabel status (`None` for `Solved` / `AlmostSolved`).
+    pub(crate) fn from_clarabel(status: SolverStatus) -> Option<Self> {
+        Some(match status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => return None,
+            SolverStatus::PrimalInfeasible => Self::PrimalInfeasible,
+            SolverStatus::DualInfeasible => Self::DualInfeasible,
+            SolverStatus::AlmostPrimalInfeasible => Self::AlmostPrimalInfeasible,
+            SolverStatus::AlmostDualInfeasible => Self::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => Self::MaxIterations,
+            SolverStatus::MaxTime => Self::MaxTime,
+            SolverStatus::NumericalError => Self::NumericalError,
+            SolverStatus::InsufficientProgress => Self::InsufficientProgress,
+            SolverStatus::Unsolved | SolverStatus::CallbackTerminated => Self::Unsolved,
+        })
+    }
+}
+
+/// Which way the last update's QP was solved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QpPath {
+    /// No QP was solved (fallback before the solve, or no update yet).
+    #[default]
+    NotSolved,
+    /// Fast path: the equality-free optimum `q̈ = −P⁻¹ c` satisfied every row (verified); no
+    /// constraint is active and clarabel was not called.
+    Unconstrained,
+    /// The warm active-set step found the optimum with [`OscReport::active_rows`] active rows
+    /// (KKT verified); clarabel was not called.
+    ActiveSet,
+    /// clarabel solved the QP.
+    Clarabel,
+}
+
 /// Figures of the last update (for logging outside the cycle and for the benches).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct OscReport {
-    /// clarabel iterations.
+    /// clarabel iterations (0 when clarabel was not called).
     pub iterations: u32,
+    /// How the QP was solved.
+    pub path: QpPath,
+    /// Rows active at the solution (working set of the active-set step, or rows with
+    /// clarabel's dual `z > s`).
+    pub active_rows: usize,
+    /// Working-set changes of the active-set step (also counted when it then missed).
+    pub active_set_corrections: u32,
     /// Collision pairs that got a constraint row this cycle.
     pub collision_rows: usize,
     /// Smallest pair distance seen this cycle [m] (∞ if none within the influence distance).
