@@ -126,7 +126,10 @@ fn main() -> anyhow::Result<()> {
         "per path", "path", "cycles", "mean µs", "p50 µs", "p99 µs", "max µs"
     );
     for (scenario, by_path) in &mut per_path {
-        for (name, v) in ["fast", "active set", "clarabel"].iter().zip(by_path.iter_mut()) {
+        for (name, v) in ["fast", "active set", "clarabel"]
+            .iter()
+            .zip(by_path.iter_mut())
+        {
             if v.is_empty() {
                 continue;
             }

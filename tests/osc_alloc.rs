@@ -11,7 +11,7 @@ use std::cell::Cell;
 use nalgebra::Vector3;
 use osc_support::{Q0, config, lwr, tool_pose};
 use otg_servo::limits::collision::Obstacle;
-use otg_servo::osc::{JointState, Osc, Workspace};
+use otg_servo::osc::{JointState, Osc, QpMethod, QpPath, Workspace};
 use otg_servo::otg::CartesianReference;
 use otg_servo::plant::ExactPlant;
 
@@ -75,6 +75,10 @@ fn the_counter_sees_an_allocation() {
 }
 
 fn constrained_setup() -> (Osc, ExactPlant, CartesianReference) {
+    constrained_setup_with(QpMethod::ActiveSetThenClarabel)
+}
+
+fn constrained_setup_with(method: QpMethod) -> (Osc, ExactPlant, CartesianReference) {
     let model = lwr();
     let pose = tool_pose(&model, &Q0);
     let c = pose.translation.vector;
@@ -88,6 +92,7 @@ fn constrained_setup() -> (Osc, ExactPlant, CartesianReference) {
         c + Vector3::new(0.0, 0.12, 0.0),
         0.03,
     )];
+    cfg.solver.method = method;
     let osc = Osc::new(&model, cfg).unwrap();
     let plant = ExactPlant::new(&model, &Q0, &[0.0; 7]).unwrap();
     let mut goal = pose;
@@ -100,7 +105,7 @@ fn constrained_setup() -> (Osc, ExactPlant, CartesianReference) {
 /// allocates nothing, with every constraint kind active.
 #[test]
 fn the_cycle_outside_clarabel_solve_does_not_allocate() {
-    let (mut osc, mut plant, reference) = constrained_setup();
+    let (mut osc, mut plant, reference) = constrained_setup_with(QpMethod::Clarabel);
     let mut tau = [0.0; 7];
     let mut nan_reference = reference;
     nan_reference.linear_velocity.x = f64::NAN;
@@ -144,7 +149,7 @@ fn the_cycle_outside_clarabel_solve_does_not_allocate() {
 /// clarabel upgrade that allocates more is noticed).
 #[test]
 fn clarabel_solve_makes_at_most_one_allocation_per_call() {
-    let (mut osc, plant, reference) = constrained_setup();
+    let (mut osc, plant, reference) = constrained_setup_with(QpMethod::Clarabel);
     let mut tau = [0.0; 7];
     let state = plant.state().clone();
     osc.update(&reference, &state, &mut tau);
@@ -164,4 +169,52 @@ fn clarabel_solve_makes_at_most_one_allocation_per_call() {
         bytes as f64 / 100.0
     );
     assert!(ops <= 200, "{ops} heap operations in 100 solves");
+}
+
+/// Whole `Osc::update` cycles solved by the fast path or the active-set step make no heap
+/// operation at all (clarabel, the only allocating part, is not called on them): 300 cycles
+/// pressed against the workspace face and the obstacle (active rows in the working set), then
+/// 300 cycles of a controller with the default configuration (self-collision pairs checked)
+/// holding the start pose from rest (no row active).
+#[test]
+fn cycles_without_clarabel_do_not_allocate() {
+    let (pressed, _, pressing) = constrained_setup();
+    let model = pressed.model().clone();
+    let free = Osc::new(&model, config()).unwrap();
+    let hold = CartesianReference::at_rest(0.0, tool_pose(&model, &Q0));
+    let mut tau = [0.0; 7];
+    let mut paths = [0usize; 3];
+    let mut rows = 0;
+    for (mut osc, reference) in [(pressed, pressing), (free, hold)] {
+        let mut plant = ExactPlant::new(&model, &Q0, &[0.0; 7]).unwrap();
+        osc.update(&reference, plant.state(), &mut tau);
+        for k in 0..300 {
+            let state = plant.state().clone();
+            let ops = allocations(|| {
+                osc.update(&reference, &state, &mut tau);
+            });
+            let report = *osc.report();
+            rows = rows.max(report.collision_rows);
+            match report.path {
+                QpPath::Unconstrained => paths[0] += 1,
+                QpPath::ActiveSet => paths[1] += 1,
+                QpPath::Clarabel => paths[2] += 1,
+                QpPath::NotSolved => panic!("cycle {k}: no QP solved"),
+            }
+            if report.path != QpPath::Clarabel {
+                assert_eq!(
+                    ops, 0,
+                    "cycle {k} ({:?}): {ops} heap operations",
+                    report.path
+                );
+            }
+            plant.step(&tau, 1e-3).unwrap();
+        }
+    }
+    println!("paths (fast, active set, clarabel): {paths:?}, collision rows up to {rows}");
+    assert!(
+        paths[0] > 0 && paths[1] > 0,
+        "both exact paths must occur: {paths:?}"
+    );
+    assert!(rows > 0, "no collision row was active");
 }

@@ -72,7 +72,12 @@ fn a_smooth_circle_is_tracked_with_sub_millimetre_rms_error() {
     assert_eq!(r.fallbacks, 0);
     let e = rms(&r.position_errors);
     let worst = r.position_errors.iter().cloned().fold(0.0, f64::max);
-    println!("circle: RMS {:.3e} m, max {:.3e} m", e, worst);
+    println!(
+        "circle: RMS {:.3e} m, max {:.3e} m, paths % (fast, active set, clarabel) {:.1?}",
+        e,
+        worst,
+        r.path_shares()
+    );
     assert!(e < 1e-3, "RMS error {e} m");
     assert!(r.max_torque_ratio <= 1.0 + 1e-9);
 }
@@ -88,10 +93,11 @@ fn a_step_is_tracked_without_torque_limit_violation() {
         CartesianReference::at_rest(t, goal)
     });
     println!(
-        "step: final error {:.3e} m, max torque ratio {:.3}, fallbacks {}",
+        "step: final error {:.3e} m, max torque ratio {:.3}, fallbacks {}, paths % (fast, active set, clarabel) {:.1?}",
         r.position_errors.last().unwrap(),
         r.max_torque_ratio,
-        r.fallbacks
+        r.fallbacks,
+        r.path_shares()
     );
     assert_eq!(r.fallbacks, 0);
     assert!(r.max_torque_ratio <= 1.0 + 1e-9);

@@ -8,7 +8,8 @@ use osc_support::{Q0, config, lwr, tool_pose};
 use otg_servo::limits::collision::{CollisionError, Obstacle};
 use otg_servo::model::{Data, generalized_gravity};
 use otg_servo::osc::{
-    FallbackReason, JointState, Osc, OscError, OscStatus, QpMethod, QpPath, SolverFailure, Workspace,
+    FallbackReason, JointState, Osc, OscError, OscStatus, QpMethod, QpPath, SolverFailure,
+    Workspace,
 };
 use otg_servo::otg::CartesianReference;
 

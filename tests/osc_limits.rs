@@ -6,7 +6,7 @@ mod osc_support;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use osc_support::{DT, Q0, config, lwr, run, tool_pose, tool_position};
 use otg_servo::limits::collision::{Obstacle, SelfCollision};
-use otg_servo::osc::{Osc, Workspace};
+use otg_servo::osc::{Osc, QpPath, Workspace};
 use otg_servo::otg::CartesianReference;
 
 /// The start pose rotated about the base z axis by `angle` [rad] (moved at a constant rate).
@@ -46,9 +46,10 @@ fn driving_a_joint_toward_its_limit_stops_it_inside() {
     let q1_max = r.states.iter().map(|s| s.q[0]).fold(f64::MIN, f64::max);
     let v1_end = r.states.last().unwrap().v[0];
     println!(
-        "A1: max {q1_max:.4} rad, limit {upper:.4}, limit − margin {:.4}, final v {v1_end:.2e}, fallbacks {}",
+        "A1: max {q1_max:.4} rad, limit {upper:.4}, limit − margin {:.4}, final v {v1_end:.2e}, fallbacks {}, paths % (fast, active set, clarabel) {:.1?}",
         upper - margin,
-        r.fallbacks
+        r.fallbacks,
+        r.path_shares()
     );
     assert!(q1_max < upper, "A1 passed its limit: {q1_max} ≥ {upper}");
     assert!(
@@ -80,6 +81,7 @@ fn driving_the_tool_into_an_obstacle_keeps_the_safety_distance() {
     let mut plant = otg_servo::plant::ExactPlant::new(&model_c, &Q0, &[0.0; 7]).unwrap();
     let mut tau = [0.0; 7];
     let mut fallbacks = 0;
+    let mut paths = [0usize; 3];
     for k in 0..4000 {
         let t = k as f64 * DT;
         // Approach at ≤ 0.2 m/s along a straight line.
@@ -88,13 +90,19 @@ fn driving_the_tool_into_an_obstacle_keeps_the_safety_distance() {
         p.translation.vector = start.translation.vector.lerp(&goal.translation.vector, s);
         let status = osc.update(&CartesianReference::at_rest(t, p), plant.state(), &mut tau);
         fallbacks += usize::from(!status.is_solved());
+        match osc.report().path {
+            QpPath::Unconstrained => paths[0] += 1,
+            QpPath::ActiveSet => paths[1] += 1,
+            QpPath::Clarabel => paths[2] += 1,
+            QpPath::NotSolved => {}
+        }
         min_distance = min_distance.min(osc.report().min_distance);
         plant.step(&tau, DT).unwrap();
     }
     // The distance from the tool to the ball, recomputed independently from the final state.
     let tool_to_centre = (tool_position(&model, plant.state().q.as_slice()) - centre).norm();
     println!(
-        "obstacle: min pair distance {min_distance:.4} m (safety {safety}), final flange-centre {tool_to_centre:.4} m, fallbacks {fallbacks}"
+        "obstacle: min pair distance {min_distance:.4} m (safety {safety}), final flange-centre {tool_to_centre:.4} m, fallbacks {fallbacks}, paths (fast, active set, clarabel) {paths:?} of 4000"
     );
     assert!(
         min_distance >= safety - 1e-3,
@@ -132,10 +140,11 @@ fn a_target_outside_the_workspace_keeps_the_tool_inside() {
         .fold(f64::INFINITY, f64::min);
     let last = r.positions.last().unwrap();
     println!(
-        "workspace: deepest excursion {:.2e} m outside, final x − face {:.2e} m, fallbacks {}",
+        "workspace: deepest excursion {:.2e} m outside, final x − face {:.2e} m, fallbacks {}, paths % (fast, active set, clarabel) {:.1?}",
         -worst,
         last.x - (c.x + 0.08),
-        r.fallbacks
+        r.fallbacks,
+        r.path_shares()
     );
     assert!(worst > -1e-4, "the tool left the workspace by {} m", -worst);
     assert!(

@@ -6,76 +6,15 @@
 
 mod osc_support;
 
-use nalgebra::{DMatrix, DVector, Matrix6xX, UnitQuaternion, Vector3, Vector6};
-use osc_support::{Q0, cases, config, lwr, rng, tool_pose};
-use otg_servo::limits::collision::{Obstacle, SelfCollision};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Vector6};
+use osc_support::{cases, config, constrained_config, lwr, random_reference, random_state, rng};
+use otg_servo::limits::collision::SelfCollision;
 use otg_servo::model::{
-    Data, Model, ReferenceFrame, compute_all_terms, frame_classical_acceleration, frame_jacobian,
+    Data, ReferenceFrame, compute_all_terms, frame_classical_acceleration, frame_jacobian,
     frame_placement, frame_velocity, rnea,
 };
-use otg_servo::osc::{JointState, Osc, OscConfig, OscStatus, Workspace, orientation_error};
-use otg_servo::otg::CartesianReference;
+use otg_servo::osc::{Osc, OscStatus, orientation_error};
 use rand::Rng;
-use rand_chacha::ChaCha8Rng;
-
-/// q well inside the limits, moderate v.
-fn random_state(model: &Model, r: &mut ChaCha8Rng, speed: f64) -> JointState {
-    let limits = model.joint_limits();
-    let q: Vec<f64> = limits
-        .iter()
-        .zip(Q0)
-        .map(|(l, q0)| (q0 + r.random_range(-0.8..0.8)).clamp(0.7 * l.lower, 0.7 * l.upper))
-        .collect();
-    let v: Vec<f64> = (0..q.len())
-        .map(|_| r.random_range(-speed..speed))
-        .collect();
-    JointState {
-        q: DVector::from_vec(q),
-        v: DVector::from_vec(v),
-    }
-}
-
-/// A reference near the current tool pose.
-fn random_reference(
-    model: &Model,
-    s: &JointState,
-    r: &mut ChaCha8Rng,
-    scale: f64,
-) -> CartesianReference {
-    let mut pose = tool_pose(model, s.q.as_slice());
-    let mut v3 = |a: f64| {
-        Vector3::new(
-            r.random_range(-a..a),
-            r.random_range(-a..a),
-            r.random_range(-a..a),
-        )
-    };
-    pose.translation.vector += v3(0.03 * scale);
-    pose.rotation = UnitQuaternion::from_scaled_axis(v3(0.1 * scale)) * pose.rotation;
-    CartesianReference {
-        time: 0.0,
-        pose,
-        linear_velocity: v3(0.1 * scale),
-        angular_velocity: v3(0.2 * scale),
-        linear_acceleration: v3(0.5 * scale),
-        angular_acceleration: v3(1.0 * scale),
-    }
-}
-
-fn constrained_config(model: &Model) -> OscConfig {
-    let c = tool_pose(model, &Q0).translation.vector;
-    let mut cfg = config();
-    cfg.workspace = Some(Workspace::cuboid(
-        c - Vector3::new(0.4, 0.4, 0.4),
-        c + Vector3::new(0.05, 0.4, 0.4),
-    ));
-    cfg.collision.obstacles = vec![Obstacle::ball(
-        "ball",
-        c + Vector3::new(0.0, 0.15, 0.0),
-        0.05,
-    )];
-    cfg
-}
 
 #[test]
 fn random_problems_satisfy_constraints_and_kkt() {

@@ -1,12 +1,14 @@
 //! Helpers shared by the `osc_*` integration tests: the LWR, a controller, closed-loop runs.
 #![allow(dead_code)]
 
+use nalgebra::DVector;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use otg_servo::limits::collision::Obstacle;
 use otg_servo::model::{Data, Model, forward_kinematics, frame_placement};
-use otg_servo::osc::{JointState, Osc, OscConfig, OscStatus};
+use otg_servo::osc::{JointState, Osc, OscConfig, OscStatus, QpPath, Workspace};
 use otg_servo::otg::CartesianReference;
 use otg_servo::plant::ExactPlant;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The project's KUKA LWR IV URDF.
@@ -77,6 +79,16 @@ pub struct Run {
     pub states: Vec<JointState>,
     /// Tool positions after every step [m].
     pub positions: Vec<Vector3<f64>>,
+    /// Cycles per QP path: equality-free fast path, active-set step, clarabel.
+    pub paths: [usize; 3],
+}
+
+impl Run {
+    /// The path split as percentages of the cycles (fast, active set, clarabel).
+    pub fn path_shares(&self) -> [f64; 3] {
+        let n = self.position_errors.len().max(1) as f64;
+        self.paths.map(|k| 100.0 * k as f64 / n)
+    }
 }
 
 /// Runs `cycles` cycles of `osc` on an exact plant started at rest at `q0`, with the reference
@@ -99,6 +111,12 @@ pub fn run(
         if !matches!(status, OscStatus::Solved | OscStatus::AlmostSolved) {
             out.fallbacks += 1;
         }
+        match osc.report().path {
+            QpPath::Unconstrained => out.paths[0] += 1,
+            QpPath::ActiveSet => out.paths[1] += 1,
+            QpPath::Clarabel => out.paths[2] += 1,
+            QpPath::NotSolved => {}
+        }
         for (t, l) in tau.iter().zip(&limits) {
             out.max_torque_ratio = out.max_torque_ratio.max(t.abs() / l);
         }
@@ -116,4 +134,65 @@ pub fn run(
 /// RMS of a slice.
 pub fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|e| e * e).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+/// q well inside the limits, moderate v.
+pub fn random_state(model: &Model, r: &mut ChaCha8Rng, speed: f64) -> JointState {
+    let limits = model.joint_limits();
+    let q: Vec<f64> = limits
+        .iter()
+        .zip(Q0)
+        .map(|(l, q0)| (q0 + r.random_range(-0.8..0.8)).clamp(0.7 * l.lower, 0.7 * l.upper))
+        .collect();
+    let v: Vec<f64> = (0..q.len())
+        .map(|_| r.random_range(-speed..speed))
+        .collect();
+    JointState {
+        q: DVector::from_vec(q),
+        v: DVector::from_vec(v),
+    }
+}
+
+/// A reference near the current tool pose.
+pub fn random_reference(
+    model: &Model,
+    s: &JointState,
+    r: &mut ChaCha8Rng,
+    scale: f64,
+) -> CartesianReference {
+    let mut pose = tool_pose(model, s.q.as_slice());
+    let mut v3 = |a: f64| {
+        Vector3::new(
+            r.random_range(-a..a),
+            r.random_range(-a..a),
+            r.random_range(-a..a),
+        )
+    };
+    pose.translation.vector += v3(0.03 * scale);
+    pose.rotation = UnitQuaternion::from_scaled_axis(v3(0.1 * scale)) * pose.rotation;
+    CartesianReference {
+        time: 0.0,
+        pose,
+        linear_velocity: v3(0.1 * scale),
+        angular_velocity: v3(0.2 * scale),
+        linear_acceleration: v3(0.5 * scale),
+        angular_acceleration: v3(1.0 * scale),
+    }
+}
+
+/// The default configuration plus a workspace box 5 cm beyond the tool in +x and a ball
+/// obstacle 15 cm away in +y.
+pub fn constrained_config(model: &Model) -> OscConfig {
+    let c = tool_pose(model, &Q0).translation.vector;
+    let mut cfg = config();
+    cfg.workspace = Some(Workspace::cuboid(
+        c - Vector3::new(0.4, 0.4, 0.4),
+        c + Vector3::new(0.05, 0.4, 0.4),
+    ));
+    cfg.collision.obstacles = vec![Obstacle::ball(
+        "ball",
+        c + Vector3::new(0.0, 0.15, 0.0),
+        0.05,
+    )];
+    cfg
 }
