@@ -1,6 +1,8 @@
-//! Per-cycle cost of the controller, split into model update, QP assembly (incl. clarabel's
-//! `update_*`) and clarabel's `solve()`, plus the whole `Osc::update`, on recorded closed-loop
-//! states with and without active constraints.
+//! Per-cycle cost of the controller, split into model update, QP assembly and solve, plus the
+//! whole `Osc::update`, on recorded closed-loop states with and without active constraints;
+//! the solve and the whole update both with the default method (active-set step, clarabel
+//! only when it misses) and side by side with clarabel every cycle (`*_clarabel`, incl. its
+//! `update_*`).
 //!
 //! `cargo bench --bench osc`
 
@@ -11,7 +13,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use otg_servo::limits::collision::{Obstacle, SelfCollision};
 use otg_servo::model::{Data, Model, forward_kinematics, frame_placement};
-use otg_servo::osc::{JointState, Osc, OscConfig, Workspace};
+use otg_servo::osc::{JointState, Osc, OscConfig, QpMethod, Workspace};
 use otg_servo::otg::CartesianReference;
 use otg_servo::plant::ExactPlant;
 
@@ -24,6 +26,7 @@ const Q0: [f64; 7] = [0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0];
 struct Scenario {
     name: &'static str,
     osc: Osc,
+    ipm: Osc,
     inputs: Vec<(CartesianReference, JointState)>,
 }
 
@@ -48,6 +51,9 @@ fn scenario(name: &'static str, model: &Model, config: OscConfig, active: bool) 
     } else {
         Vector3::new(0.02, 0.0, 0.0)
     };
+    let mut ipm_config = config.clone();
+    ipm_config.solver.method = QpMethod::Clarabel;
+    let ipm = Osc::new(model, ipm_config).unwrap();
     let mut osc = Osc::new(model, config).unwrap();
     let mut plant = ExactPlant::new(model, &Q0, &[0.0; 7]).unwrap();
     let mut tau = [0.0; 7];
@@ -63,7 +69,12 @@ fn scenario(name: &'static str, model: &Model, config: OscConfig, active: bool) 
             break;
         }
     }
-    Scenario { name, osc, inputs }
+    Scenario {
+        name,
+        osc,
+        ipm,
+        inputs,
+    }
 }
 
 fn scenarios() -> Vec<Scenario> {
@@ -117,25 +128,35 @@ fn bench(c: &mut Criterion) {
                 total
             })
         });
-        group.bench_function("clarabel_solve", |b| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for i in 0..iters as usize {
-                    let (r, st) = &s.inputs[i % n];
-                    s.osc.update_model(r, st).ok();
-                    s.osc.assemble_qp(r, st).ok();
-                    let t0 = Instant::now();
-                    black_box(s.osc.solve_qp(st, &mut tau));
-                    total += t0.elapsed();
-                }
-                total
-            })
-        });
+        for (label, use_ipm) in [("solve", false), ("solve_clarabel", true)] {
+            group.bench_function(label, |b| {
+                b.iter_custom(|iters| {
+                    let osc = if use_ipm { &mut s.ipm } else { &mut s.osc };
+                    let mut total = Duration::ZERO;
+                    for i in 0..iters as usize {
+                        let (r, st) = &s.inputs[i % n];
+                        osc.update_model(r, st).ok();
+                        osc.assemble_qp(r, st).ok();
+                        let t0 = Instant::now();
+                        black_box(osc.solve_qp(st, &mut tau));
+                        total += t0.elapsed();
+                    }
+                    total
+                })
+            });
+        }
         group.bench_function("whole_update", |b| {
             b.iter(|| {
                 let (r, st) = &s.inputs[k % n];
                 k += 1;
                 black_box(s.osc.update(r, st, &mut tau));
+            })
+        });
+        group.bench_function("whole_update_clarabel", |b| {
+            b.iter(|| {
+                let (r, st) = &s.inputs[k % n];
+                k += 1;
+                black_box(s.ipm.update(r, st, &mut tau));
             })
         });
         group.finish();

@@ -39,12 +39,13 @@ fn main() -> anyhow::Result<()> {
         )),
     );
     println!(
-        "{:<34} {:>9} {:>9} {:>9} {:>9} {:>6} {:>9} {:>7} {:>7} {:>7}",
+        "{:<34} {:>9} {:>9} {:>9} {:>9} {:>7} {:>6} {:>9} {:>7} {:>7} {:>7}",
         "scenario",
         "mean µs",
         "p50 µs",
         "p99 µs",
         "max µs",
+        ">500µs",
         "iters",
         "fallbacks",
         "fast %",
@@ -106,12 +107,13 @@ fn main() -> anyhow::Result<()> {
         let pct = |p: f64| times[((cycles as f64 - 1.0) * p).round() as usize];
         let share = |v: &Vec<f64>| 100.0 * v.len() as f64 / cycles as f64;
         println!(
-            "{:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>6.2} {:>9} {:>7.2} {:>7.2} {:>7.2}",
+            "{:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>7} {:>6.2} {:>9} {:>7.2} {:>7.2} {:>7.2}",
             scenario,
             mean,
             pct(0.5),
             pct(0.99),
             times[cycles - 1],
+            times.iter().filter(|&&t| t > 500.0).count(),
             iters as f64 / cycles as f64,
             fallbacks,
             share(&by_path[0]),

@@ -41,6 +41,9 @@ fn the_paths_without_clarabel_give_clarabels_solution() {
     let mut r = rng(11);
     let n_cases = cases("OSC_FAST_PATH", 300);
     let mut paths = [0usize; 3];
+    // Clarabel-path QPs that clarabel could not solve either (infeasible): the step's misses
+    // that no solver could have avoided.
+    let mut unsolvable = 0;
     let (mut worst, mut worst_active, mut worst_pnorm, mut worst_cost) =
         (0.0f64, 0.0f64, 0.0f64, f64::NEG_INFINITY);
     let mut tau = [0.0; 7];
@@ -63,7 +66,10 @@ fn the_paths_without_clarabel_give_clarabels_solution() {
             match path {
                 QpPath::Unconstrained => paths[0] += 1,
                 QpPath::ActiveSet => paths[1] += 1,
-                QpPath::Clarabel => paths[2] += 1,
+                QpPath::Clarabel => {
+                    paths[2] += 1;
+                    unsolvable += usize::from(!status_ipm.is_solved());
+                }
                 QpPath::NotSolved => panic!("no QP solved: {status:?}"),
             }
             if matches!(path, QpPath::Unconstrained | QpPath::ActiveSet) {
@@ -109,7 +115,8 @@ fn the_paths_without_clarabel_give_clarabels_solution() {
     }
     let total: usize = paths.iter().sum();
     println!(
-        "{total} QPs: {} fast path, {} active-set step, {} clarabel; worst relative q̈ \
+        "{total} QPs: {} fast path, {} active-set step, {} clarabel ({unsolvable} of them \
+         not solved by clarabel either); worst relative q̈ \
          difference to clarabel {worst:.1e} (active-set step {worst_active:.1e}), P-norm \
          {worst_pnorm:.1e}, cost above clarabel's at most {worst_cost:.1e} (relative)",
         paths[0], paths[1], paths[2]

@@ -153,3 +153,36 @@ fn a_target_outside_the_workspace_keeps_the_tool_inside() {
     );
     assert_eq!(r.fallbacks, 0);
 }
+
+/// The supervisor's workspace (parry box or polytope, `limits::workspace`) gives the
+/// controller the same half-spaces as `Workspace::cuboid`: equal depth at points inside and
+/// outside, for the box and for the cube given as a polytope of its 8 corners.
+#[test]
+fn the_supervisors_workspace_gives_the_same_constraint() {
+    use otg_servo::limits::workspace::Workspace as Geometry;
+    let (lo, hi) = ([-0.4, -0.3, 0.1], [0.5, 0.35, 0.9]);
+    let reference = Workspace::cuboid(Vector3::from(lo), Vector3::from(hi));
+    let cube = Geometry::new_box(lo, hi).unwrap();
+    let mut corners = Vec::new();
+    for k in 0..8 {
+        let pick = |axis: usize| {
+            if k >> axis & 1 == 1 {
+                hi[axis]
+            } else {
+                lo[axis]
+            }
+        };
+        corners.push([pick(0), pick(1), pick(2)]);
+    }
+    let hull = Geometry::new_polytope(&corners).unwrap();
+    for geometry in [cube, hull] {
+        let ws = Workspace::from_limits(&geometry);
+        assert_eq!(ws.half_spaces.len(), 6);
+        for i in 0..125 {
+            let u = |d: usize| (i / 5usize.pow(d as u32) % 5) as f64 / 4.0;
+            let p = Vector3::new(-0.6 + 1.3 * u(0), -0.5 + 1.0 * u(1), -0.1 + 1.2 * u(2));
+            let (a, b) = (ws.depth(&p), reference.depth(&p));
+            assert!((a - b).abs() < 1e-9, "at {p:?}: depth {a} vs cuboid {b}");
+        }
+    }
+}

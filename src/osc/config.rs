@@ -126,7 +126,7 @@ pub struct SolverConfig {
     /// (measured faster, see the README).
     pub equilibrate: bool,
     /// clarabel's iterative refinement of each KKT solve. Default off: measured 0.6× the solve
-    /// time at the same iteration count and accuracy (`examples/05_05_osc_formulations.rs`).
+    /// time at the same iteration count and accuracy (`examples/05_osc_formulations.rs`).
     pub iterative_refinement: bool,
     /// Which solver path to take. Default [`QpMethod::ActiveSetThenClarabel`].
     pub method: QpMethod,

@@ -4,8 +4,9 @@
 //! Osc::new(&model, OscConfig)                  // validates, sizes the QP pattern and clarabel once
 //! every 1 ms: Osc::update(&CartesianReference, &JointState, &mut τ) -> OscStatus
 //!   = update_model   (FK, M, h, g, drift J̇q̇, tool Jacobian J)
-//!   + assemble_qp    (ẍ*, cost, constraint rows, parry distances; clarabel update_P/q/A/b)
-//!   + solve_qp       (clarabel solve(); τ = M q̈ + h, or the fallback torque)
+//!   + assemble_qp    (ẍ*, cost, constraint rows, parry distances; dense P, c, A, b)
+//!   + solve_qp       (exact active-set step, clarabel only when it misses;
+//!                     τ = M q̈ + h, or the fallback torque)
 //! ```
 //!
 //! # The task acceleration
@@ -42,6 +43,28 @@
 //! controller's life (dense M and task rows, diagonal joint rows; unused collision rows are
 //! zero rows with `b = 1`), so every cycle only rewrites values (`update_P/q/A/b`, presolve off).
 //!
+//! # Solving it: an exact active-set step first, clarabel when it misses
+//!
+//! P is positive definite (`w_reg M` with M SPD), so the QP has one optimum. Each cycle
+//! ([`QpMethod::ActiveSetThenClarabel`], the default):
+//!
+//! 1. the equality-free optimum `q̈₀ = −P⁻¹ c` (Cholesky of P); if it satisfies every row, it
+//!    *is* the QP's optimum (KKT with zero multipliers): [`QpPath::Unconstrained`];
+//! 2. otherwise, or when the previous cycle had active rows, those rows are taken as
+//!    equalities and the small KKT system is solved by the Schur complement
+//!    `(A_W P⁻¹ A_Wᵀ) λ = A_W q̈₀ − b_W`, `q̈ = q̈₀ − P⁻¹ A_Wᵀ λ`, with at most
+//!    [`SolverConfig::active_set_corrections`] working-set changes (a row with `λ < 0` leaves,
+//!    else the most violated row joins): [`QpPath::ActiveSet`];
+//! 3. a point is accepted only when primal feasibility of every row, equality of the working
+//!    rows, `λ ≥ 0` and stationarity `P q̈ + c + A_Wᵀ λ = 0` are verified to a relative
+//!    1e-9 (tighter than clarabel's 1e-7); anything else — iteration limit, a dependent row,
+//!    more than n active rows, an infeasible QP — goes to clarabel ([`QpPath::Clarabel`]),
+//!    whose active rows (`z > s`) seed the next cycle's guess.
+//!
+//! The accepted point is therefore the QP's optimum, not an approximation: on random QPs its
+//! cost is never above clarabel's and q̈ agrees to clarabel's accuracy (`tests/osc_fast_path.rs`).
+//! [`QpMethod::Clarabel`] calls clarabel every cycle (the previous behaviour).
+//!
 //! With the posture weight 0 and no active inequality the solution is
 //! `(JᵀJ + w_reg M)⁻¹ Jᵀ (ẍ* − J̇q̇)`, which tends to Khatib's operational-space law
 //! `q̈ = M⁻¹Jᵀ Λ (ẍ* − J̇q̇)`, `Λ = (J M⁻¹ Jᵀ)⁻¹` (the solution of `min ½ q̈ᵀ M q̈` s.t.
@@ -50,7 +73,8 @@
 //!
 //! **Why q̈ only:** the (q̈, τ) QP with the dynamics as 7 equality rows has 14 variables and
 //! the same inequalities; on the same recorded problems clarabel needs the same number of
-//! iterations but each costs more (ratio in the README, `examples/05_05_osc_formulations.rs`).
+//! iterations but each costs more (ratio in the README, `examples/05_osc_formulations.rs`).
+//! It also makes the active-set step an n×n problem with one Cholesky.
 //!
 //! ## Joint limits as q̈ bounds over a horizon
 //!
@@ -96,9 +120,14 @@
 //!
 //! # Allocation
 //!
-//! Nothing in the cycle allocates except clarabel's `solve()`, which makes **one allocation
-//! and one free (404 bytes) per call** (clarabel 0.11.1 resets its internal timer tree each
-//! solve); `tests/osc_alloc.rs` proves the rest allocation-free and bounds clarabel's figure.
+//! Cycles solved by the active-set step (fast path included) make **no heap operation at
+//! all**. Only clarabel's `solve()` allocates: **one allocation and one free (404 bytes) per
+//! call**. Its source (clarabel 0.11.1, `timers/timers.rs`) resets the "solve" timer at each
+//! call, which clears that timer's map of sub-timers and so drops the nested "IP iteration"
+//! timer with its own hash map (the free); re-inserting that timer's sub-timers allocates a
+//! new map (the allocation). No setting or API turns the timers off (`solve()` unwraps
+//! them). `tests/osc_alloc.rs` proves the cycles without clarabel allocation-free, the rest
+//! of a clarabel cycle too, and fails if clarabel's figure grows.
 
 mod active_set;
 mod config;

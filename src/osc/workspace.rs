@@ -1,4 +1,9 @@
 //! The end-effector workspace: a convex polytope `{p : nᵢ·p ≤ cᵢ}` for the tool-frame origin.
+//!
+//! The geometry is the supervisor's: [`Workspace::from_limits`] takes the box or polytope of
+//! [`crate::limits::workspace::Workspace`] (parry shapes, as the `target` stage uses them), so
+//! one configured workspace serves both stages; this type adds the controller's braking
+//! parameters.
 
 use nalgebra::Vector3;
 
@@ -20,6 +25,18 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// The half-spaces of the supervisor's workspace (box: six faces; polytope: its hull's
+    /// faces), with the default braking parameters (2 m/s², 0.003 s). Set-up time (allocates).
+    pub fn from_limits(geometry: &crate::limits::workspace::Workspace) -> Self {
+        let mut half_spaces = Vec::with_capacity(geometry.num_halfspaces());
+        geometry.for_each_halfspace(|h| half_spaces.push((h.normal, h.offset)));
+        Self {
+            half_spaces,
+            braking_acceleration: 2.0,
+            horizon: 0.003,
+        }
+    }
+
     /// The axis-aligned box `min ≤ p ≤ max` [m] (six half-spaces).
     pub fn cuboid(min: Vector3<Real>, max: Vector3<Real>) -> Self {
         let mut half_spaces = Vec::with_capacity(6);
