@@ -181,8 +181,8 @@ impl ActiveSet {
         if !cholesky(&mut self.l, n, n, 1e-13) {
             return Err(Miss::Hessian);
         }
-        for i in 0..n {
-            self.x0[i] = -c[i];
+        for (x, ci) in self.x0.iter_mut().zip(c) {
+            *x = -ci;
         }
         cholesky_solve(&self.l, n, n, &mut self.x0);
         self.working.clear();
@@ -221,8 +221,8 @@ impl ActiveSet {
             }
             // The most violated row joins.
             let (mut viol, mut viol_r) = (0.0, usize::MAX);
-            for r in 0..self.rows {
-                let e = (row_dot(a, r, &self.x) - b[r]) / (1.0 + b[r].abs());
+            for (r, br) in b.iter().enumerate().take(self.rows) {
+                let e = (row_dot(a, r, &self.x) - br) / (1.0 + br.abs());
                 if !e.is_finite() {
                     return Err(Miss::Unverified);
                 }
@@ -311,16 +311,17 @@ impl ActiveSet {
                 self.tmp[j] += a[(r, j)] * l;
             }
         }
-        let (mut res, mut scale): (Real, Real) = (0.0, 1.0);
-        for i in 0..n {
-            let mut s = c[i] + self.tmp[i];
-            for j in 0..n {
-                s += p[(i, j)] * self.x[j];
+        let (mut res, mut c_max, mut t_max): (Real, Real, Real) = (0.0, 0.0, 0.0);
+        for (i, (ci, ti)) in c.iter().zip(&self.tmp).enumerate() {
+            let mut s = ci + ti;
+            for (j, xj) in self.x.iter().enumerate() {
+                s += p[(i, j)] * xj;
             }
             res = res.max(s.abs());
-            scale = scale.max(c[i].abs()).max(self.tmp[i].abs());
+            c_max = c_max.max(ci.abs());
+            t_max = t_max.max(ti.abs());
         }
-        if res <= eps * 3.0 * scale {
+        if res <= eps * (1.0 + c_max + t_max) {
             Ok(())
         } else {
             Err(Miss::Unverified)

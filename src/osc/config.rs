@@ -131,7 +131,8 @@ pub struct SolverConfig {
     /// Which solver path to take. Default [`QpMethod::ActiveSetThenClarabel`].
     pub method: QpMethod,
     /// Working-set changes the active-set step may make before it gives up and clarabel is
-    /// called. Default 8.
+    /// called. Default 16 (on random QPs 8 left 25 of 600 solvable QPs to clarabel, 16 left 5,
+    /// 32 the same 5; one correction costs about a microsecond).
     pub active_set_corrections: u32,
 }
 
@@ -143,7 +144,7 @@ impl Default for SolverConfig {
             equilibrate: false,
             iterative_refinement: false,
             method: QpMethod::ActiveSetThenClarabel,
-            active_set_corrections: 8,
+            active_set_corrections: 16,
         }
     }
 }
