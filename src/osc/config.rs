@@ -132,7 +132,7 @@ pub struct SolverConfig {
     pub method: QpMethod,
     /// Working-set changes the active-set step may make before it gives up and clarabel is
     /// called. Default 16 (on random QPs 8 left 25 of 600 solvable QPs to clarabel, 16 left 5,
-    /// 32 the same 5; one correction costs about a microsecond).
+    /// 32 the same 5; one correction is a handful of n×n triangular solves).
     pub active_set_corrections: u32,
 }
 
