@@ -1,10 +1,11 @@
 #![cfg(feature = "vision")]
 //! The closed loop in rapier on the smoke scenario (3 s, camera covered at 1.515 s for 0.685 s):
-//! tracking, the switch to the safe state, the arrival in the OTG-predicted time, recovery,
-//! limits, and bit-identical reruns.
+//! tracking, the switch to the safe state (a position and a tool tilt of 0.25 rad), the arrival
+//! in the OTG-predicted time, recovery, limits, and bit-identical reruns.
 
 mod servo_support;
 
+use nalgebra::UnitQuaternion;
 use otg_servo::target::{FaultReason, Verdict};
 use servo_support::{run, scenario};
 
@@ -16,8 +17,8 @@ fn smoke_scenario_tracks_switches_to_safe_and_recovers_within_limits() {
     let t = sc.supervisor.cycle_time;
     assert_eq!(s.cycles, 3000);
     // Tool vs OTG reference: the QP controller follows the jerk-limited reference closely
-    // (measured 0.45 mm RMS, 2.5 mm max: the largest errors come with the full-acceleration
-    // moves to the safe position and back).
+    // (measured 0.03 mm RMS, 0.07 mm max with the 6-DOF OTG; 0.45 / 2.5 mm with the former
+    // position-only OTG).
     assert!(
         s.tracking_rms_mm < 1.0,
         "tracking RMS {} mm",
@@ -89,6 +90,40 @@ fn smoke_scenario_tracks_switches_to_safe_and_recovers_within_limits() {
         .expect("cycle of arrival");
     let safe = nalgebra::Vector3::new(-0.449718, 0.0, 0.531362);
     assert!((at.tool_position - safe).norm() < 2e-3);
+    // Orientation: the safe state tilts the tool by `orientation.safe` (0.25 rad about base y)
+    // relative to the start orientation, and tracking tilts it back; the tool follows the
+    // jerk-limited orientation reference (measured 0.07 mrad max) and is at the safe
+    // orientation when the OTG arrives.
+    assert!(
+        (sc.orientation.safe.norm() - 0.25).abs() < 1e-12,
+        "the smoke scenario changes the orientation"
+    );
+    let start_rot = reports[0].tool_orientation;
+    let safe_rot = UnitQuaternion::from_scaled_axis(sc.orientation.safe) * start_rot;
+    let tilt = at.tool_orientation.angle_to(&safe_rot);
+    assert!(tilt < 2e-3, "{tilt} rad from the safe orientation at arrival");
+    assert!(
+        s.orientation_max_mrad < 5.0,
+        "orientation error {} mrad",
+        s.orientation_max_mrad
+    );
+    assert!(s.orientation_rms_mrad < 1.0);
+    assert!(
+        s.max_orientation_jerk_ratio <= 1.0 + 1e-9,
+        "orientation jerk ratio {}",
+        s.max_orientation_jerk_ratio
+    );
+    assert!(s.max_orientation_acceleration_ratio <= 1.0 + 1e-9);
+    assert!(s.max_orientation_velocity_ratio <= 1.0 + 1e-9);
+    // The orientation really moved (by the full tilt, twice: to safe at the start for lack of
+    // a measurement and at the cover, back at each recovery).
+    assert!(s.max_orientation_velocity_ratio > 0.5);
+    let back_rot = reports.last().map(|r| r.tool_orientation.angle_to(&start_rot));
+    assert!(
+        back_rot.is_some_and(|a| a < 2e-3),
+        "end orientation {back_rot:?} rad from the tracking orientation"
+    );
+    assert!(s.final_orientation_error_mrad < 2.0);
     // Recovery after the cover is removed: tracking resumes within the recovery time plus a
     // few frames, and stays.
     let back = e.recovered_s.expect("tracking resumed");

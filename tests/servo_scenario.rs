@@ -49,6 +49,21 @@ fn invalid_fields_are_named() {
         ),
         ("end = 2.2", "end = 1.0", "faults[0].end"),
         (
+            "safe = [0.0, 0.25, 0.0]",
+            "safe = [0.0, 3.0, 0.0]",
+            "orientation.safe",
+        ),
+        (
+            "max_jerk = [50.0, 50.0, 50.0]        # [rad/s^3]",
+            "max_jerk = [50.0, 0.0, 50.0]",
+            "orientation.max_jerk[1]",
+        ),
+        (
+            "tracking = [0.0, 0.0, 0.0]",
+            "tracking = [0.0, nan, 0.0]",
+            "orientation.tracking",
+        ),
+        (
             "stop_probability = 0.25",
             "stop_probability = 1.5",
             "ball.stop_probability",

@@ -68,6 +68,15 @@ fn write_log(path: &Path, reports: &[CycleReport]) -> anyhow::Result<()> {
             header.push(format!("{p}_{a}"));
         }
     }
+    // Orientations as rotation vectors [rad], base frame: the target, the OTG reference (and its
+    // angular velocity [rad/s] and acceleration [rad/s²]), the tool; then the angle between tool
+    // and reference [rad].
+    for p in ["rot_target", "otg_rot", "otg_w", "otg_dw", "tool_rot"] {
+        for a in ["x", "y", "z"] {
+            header.push(format!("{p}_{a}"));
+        }
+    }
+    header.push("rot_error".into());
     for p in ["q", "qd", "tau"] {
         for j in 1..=7 {
             header.push(format!("{p}{j}"));
@@ -101,11 +110,17 @@ fn write_log(path: &Path, reports: &[CycleReport]) -> anyhow::Result<()> {
             c.reference.linear_velocity,
             c.reference.linear_acceleration,
             r.tool_position,
+            c.orientation_target.scaled_axis(),
+            c.reference.pose.rotation.scaled_axis(),
+            c.reference.angular_velocity,
+            c.reference.angular_acceleration,
+            r.tool_orientation.scaled_axis(),
         ] {
             for k in 0..3 {
                 row.push(format!("{:.9}", v[k]));
             }
         }
+        row.push(format!("{:.9}", r.orientation_error()));
         for x in r.q.iter().chain(r.v.iter()).chain(c.tau.iter()) {
             row.push(format!("{x:.9}"));
         }
@@ -150,10 +165,17 @@ fn print_table(s: &Summary, out: &Path) {
         s.scenario, s.cycles, s.duration_s
     );
     println!("{:<34} {:>12}", "figure", "value");
-    let rows: [(&str, String); 14] = [
+    let rows: [(&str, String); 15] = [
         (
             "tracking RMS / max [mm]",
             format!("{:.3} / {:.3}", s.tracking_rms_mm, s.tracking_max_mm),
+        ),
+        (
+            "orientation RMS / max [mrad]",
+            format!(
+                "{:.3} / {:.3}",
+                s.orientation_rms_mrad, s.orientation_max_mrad
+            ),
         ),
         ("tool vs ball RMS [mm]", format!("{:.2}", s.ball_rms_mm)),
         (

@@ -114,6 +114,13 @@ impl CartesianOtg {
         }
     }
 
+    /// The same OTG with another synchronisation of its six DOFs (default
+    /// [`Synchronization::None`], see the module docs). Set-up time.
+    pub fn with_synchronization(mut self, synchronization: Synchronization) -> Self {
+        self.input.synchronization = synchronization;
+        self
+    }
+
     /// The configuration.
     pub fn config(&self) -> &CartesianOtgConfig {
         &self.config

@@ -2,14 +2,15 @@
 //!
 //! ```text
 //!  human (scripted ball) ─► plant scene ─► vision (SimulatedVision, 60 Hz, capture + latency)
-//!        ─► ServoController::cycle: Supervisor ─► Otg<3> ─► CartesianReference ─► Osc (QP)
+//!        ─► ServoController::cycle: Supervisor ─► CartesianOtg (Otg<6>) ─► CartesianReference ─► Osc (QP)
 //!        ─► plant (RapierPlant: command τ, step 1 ms) ─► joint state ↺
 //! ```
 //!
 //! * [`Scenario`]: the TOML scenario file, validated at load ([`ServoError`] names the field).
 //! * [`ServoController`]: the control part of one cycle (supervisor + OTG + model update + QP),
-//!   what the cycle budget measures. Position through `Otg<3>` on the tool-frame origin, as in
-//!   the paper; the tool orientation is held constant at its start value.
+//!   what the cycle budget measures. Tool position and orientation through one 6-DOF Cartesian
+//!   OTG (`otg::cartesian`, time-synchronised as in the paper); the orientation target is the
+//!   scenario's tracking or safe orientation ([`OrientationSpec`]) depending on the verdict.
 //! * [`Simulation`]: simulated-time mode, as fast as possible and deterministic (two runs give
 //!   bit-identical [`CycleReport`]s once the wall-clock durations are removed,
 //!   [`CycleReport::without_times`]).
@@ -39,5 +40,5 @@ mod sim;
 pub use controller::{ControlOutput, ControlTimes, ServoController, inverse_kinematics, tool_pose};
 pub use human::{BallMotion, BallMotionSpec, HumanError, Segment, SegmentKind};
 pub use report::{CycleReport, CycleStats, SafetyEvent, Summary, VisionEvent};
-pub use scenario::{DOF, FaultKind, FaultSpec, Scenario, ServoError, VisionSpec};
+pub use scenario::{DOF, FaultKind, FaultSpec, OrientationSpec, Scenario, ServoError, VisionSpec};
 pub use sim::{ReplayCycle, Simulation};

@@ -1,6 +1,6 @@
 //! Per-cycle reports ([`CycleReport`]) and the run summary ([`Summary`]).
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use super::controller::ControlOutput;
@@ -42,6 +42,8 @@ pub struct CycleReport {
     pub control: ControlOutput,
     /// Tool position at the measured joint state of this cycle [m].
     pub tool_position: Vector3<Real>,
+    /// Tool orientation at the measured joint state of this cycle, base frame.
+    pub tool_orientation: UnitQuaternion<Real>,
     /// Measured joint positions [rad].
     pub q: [Real; DOF],
     /// Measured joint velocities [rad/s].
@@ -71,6 +73,13 @@ impl CycleReport {
     /// Tracking error: tool position vs the OTG reference [m].
     pub fn tracking_error(&self) -> Real {
         (self.tool_position - self.control.reference.pose.translation.vector).norm()
+    }
+
+    /// Orientation tracking error: angle between the tool orientation and the OTG reference
+    /// orientation [rad].
+    pub fn orientation_error(&self) -> Real {
+        self.tool_orientation
+            .angle_to(&self.control.reference.pose.rotation)
     }
 }
 
@@ -139,12 +148,25 @@ pub struct Summary {
     pub ball_rms_mm: Real,
     /// Cycles counted in `ball_rms_mm`.
     pub ball_rms_cycles: usize,
+    /// RMS of the angle between tool orientation and OTG reference orientation [mrad].
+    pub orientation_rms_mrad: Real,
+    /// Max of that angle [mrad].
+    pub orientation_max_mrad: Real,
+    /// Angle between the tool orientation and the orientation target at the end of the run
+    /// [mrad].
+    pub final_orientation_error_mrad: Real,
     /// Max over cycles and axes of |ΔA| / (J_max·T) of the OTG output.
     pub max_jerk_ratio: Real,
     /// Max over cycles and axes of |V| / V_max of the OTG output.
     pub max_velocity_ratio: Real,
     /// Max over cycles and axes of |A| / A_max of the OTG output.
     pub max_acceleration_ratio: Real,
+    /// As `max_jerk_ratio`, for the orientation DOFs (exponential coordinates θ).
+    pub max_orientation_jerk_ratio: Real,
+    /// As `max_velocity_ratio`, for the orientation DOFs.
+    pub max_orientation_velocity_ratio: Real,
+    /// As `max_acceleration_ratio`, for the orientation DOFs.
+    pub max_orientation_acceleration_ratio: Real,
     /// Max over cycles and joints of |τ_j| / τ_max_j.
     pub max_torque_ratio: Real,
     /// Smallest distance of a joint to its position limit [rad].
@@ -200,9 +222,15 @@ impl Summary {
             tracking_max_mm: 0.0,
             ball_rms_mm: 0.0,
             ball_rms_cycles: 0,
+            orientation_rms_mrad: 0.0,
+            orientation_max_mrad: 0.0,
+            final_orientation_error_mrad: 0.0,
             max_jerk_ratio: 0.0,
             max_velocity_ratio: 0.0,
             max_acceleration_ratio: 0.0,
+            max_orientation_jerk_ratio: 0.0,
+            max_orientation_velocity_ratio: 0.0,
+            max_orientation_acceleration_ratio: 0.0,
             max_torque_ratio: 0.0,
             min_joint_margin_rad: Real::INFINITY,
             min_obstacle_distance_m: None,
@@ -220,9 +248,12 @@ impl Summary {
             plant_us: CycleStats::default(),
             vision_us: CycleStats::default(),
         };
+        let rot = &scenario.orientation.limits;
         let mut sq = 0.0;
+        let mut rot_sq = 0.0;
         let mut ball_sq = 0.0;
         let mut prev_a: Option<Vector3<Real>> = None;
+        let mut prev_rot_a: Option<Vector3<Real>> = None;
         let mut tracking_since: Option<Real> = None;
         let mut prev_verdict = None;
         for r in reports {
@@ -230,6 +261,24 @@ impl Summary {
             let e = r.tracking_error();
             sq += e * e;
             s.tracking_max_mm = s.tracking_max_mm.max(e * 1e3);
+            let er = r.orientation_error();
+            rot_sq += er * er;
+            s.orientation_max_mrad = s.orientation_max_mrad.max(er * 1e3);
+            let [_, dth, ddth] = c.orientation_coordinates;
+            for k in 0..3 {
+                if let Some(pa) = prev_rot_a {
+                    s.max_orientation_jerk_ratio = s
+                        .max_orientation_jerk_ratio
+                        .max((ddth[k] - pa[k]).abs() / (rot[k].max_jerk * t));
+                }
+                s.max_orientation_velocity_ratio = s
+                    .max_orientation_velocity_ratio
+                    .max(dth[k].abs() / rot[k].max_velocity);
+                s.max_orientation_acceleration_ratio = s
+                    .max_orientation_acceleration_ratio
+                    .max(ddth[k].abs() / rot[k].max_acceleration);
+            }
+            prev_rot_a = Some(ddth);
             let verdict = c.command.verdict;
             if tracking(verdict) {
                 let since = *tracking_since.get_or_insert(r.time);
@@ -314,6 +363,8 @@ impl Summary {
                     && matches!(verdict, Verdict::Safe(_))
                     && (c.reference.pose.translation.vector - c.command.position).norm() < 1e-6
                     && c.reference.linear_velocity.norm() < 1e-6
+                    && c.reference.pose.rotation.angle_to(&c.orientation_target) < 1e-6
+                    && c.reference.angular_velocity.norm() < 1e-6
                 {
                     ev.safe_reached_s = Some(r.time);
                 }
@@ -322,6 +373,11 @@ impl Summary {
         }
         let n = reports.len().max(1) as Real;
         s.tracking_rms_mm = (sq / n).sqrt() * 1e3;
+        s.orientation_rms_mrad = (rot_sq / n).sqrt() * 1e3;
+        if let Some(r) = reports.last() {
+            s.final_orientation_error_mrad =
+                r.tool_orientation.angle_to(&r.control.orientation_target) * 1e3;
+        }
         s.ball_rms_mm = (ball_sq / s.ball_rms_cycles.max(1) as Real).sqrt() * 1e3;
         let col = |f: fn(&CycleReport) -> Real| reports.iter().map(f).collect::<Vec<_>>();
         s.cycle_us = CycleStats::of(&col(|r| r.control.times.control_us));

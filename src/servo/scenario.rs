@@ -19,7 +19,7 @@ use crate::limits::collision::Obstacle;
 use crate::model::{LoadError, Model};
 use crate::osc::{OscConfig, OscError};
 use crate::plant::{PlantError, RapierConfig};
-use crate::target::{SupervisorConfig, TargetError};
+use crate::target::{AxisLimits, SupervisorConfig, TargetError};
 use crate::vision::{Camera, StereoRig, StereoRigSpec, VisionError};
 #[cfg(feature = "vision")]
 use crate::vision::{SceneParams, TrackerConfig};
@@ -159,6 +159,40 @@ pub struct VisionSpec {
     pub processing_latency: Real,
 }
 
+/// The tool orientation of a scenario (`[orientation]`): limits B of the orientation DOFs of the
+/// Cartesian OTG and the two orientation targets.
+///
+/// Orientations are given as rotation vectors θ [rad] in the base frame *relative to the start
+/// orientation* `R_0` of the tool (the one the inverse kinematics reaches from `robot.q_seed`):
+/// `R = exp([θ]×) · R_0`. These are exactly the exponential coordinates of the Cartesian OTG
+/// (`otg::cartesian`, reference orientation `R_0`), so the limits apply per component of θ̇, θ̈,
+/// θ⃛. Keep `|θ|` well below π.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientationSpec {
+    /// Limits B of θ per component [rad/s, rad/s², rad/s³]. Default 1, 5, 50 on every axis.
+    pub limits: [AxisLimits; 3],
+    /// Orientation target while tracking the ball [rad]. Default zero: the start orientation.
+    pub tracking: Vector3<Real>,
+    /// Orientation of the safe state (while the supervisor holds or is safe) [rad]. Default:
+    /// the tracking orientation.
+    pub safe: Vector3<Real>,
+}
+
+impl Default for OrientationSpec {
+    fn default() -> Self {
+        let axis = AxisLimits {
+            max_velocity: 1.0,
+            max_acceleration: 5.0,
+            max_jerk: 50.0,
+        };
+        Self {
+            limits: [axis; 3],
+            tracking: Vector3::zeros(),
+            safe: Vector3::zeros(),
+        }
+    }
+}
+
 /// A validated scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -178,6 +212,8 @@ pub struct Scenario {
     pub osc: OscConfig,
     /// Supervisor configuration (limits B, workspace, safe state, start position).
     pub supervisor: SupervisorConfig,
+    /// Tool orientation: limits B of the orientation DOFs, tracking and safe orientations.
+    pub orientation: OrientationSpec,
     /// Static obstacles shared by the plant and the controller.
     pub obstacles: Vec<Obstacle>,
     /// Cameras and tracker.
@@ -200,6 +236,8 @@ struct Raw {
     // Parsed by the target stage itself from the whole text.
     #[allow(dead_code)]
     supervisor: toml::Value,
+    #[serde(default)]
+    orientation: RawOrientation,
     #[serde(default)]
     obstacles: Vec<RawObstacle>,
     camera_rig: Option<StereoRigSpec>,
@@ -263,6 +301,60 @@ struct RawController {
     excluded_link_pairs: Vec<(String, String)>,
     safety_distance: Option<Real>,
     influence_distance: Option<Real>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawOrientation {
+    max_velocity: Option<[Real; 3]>,
+    max_acceleration: Option<[Real; 3]>,
+    max_jerk: Option<[Real; 3]>,
+    tracking: Option<[Real; 3]>,
+    safe: Option<[Real; 3]>,
+}
+
+impl RawOrientation {
+    fn validate(&self) -> Result<OrientationSpec, ServoError> {
+        let mut spec = OrientationSpec::default();
+        let lim = |name: &str, v: Option<[Real; 3]>, k: usize, default: Real| match v {
+            Some(v) => positive(&format!("orientation.{name}[{k}]"), v[k]),
+            None => Ok(default),
+        };
+        for k in 0..3 {
+            let d = spec.limits[k];
+            spec.limits[k] = AxisLimits {
+                max_velocity: lim("max_velocity", self.max_velocity, k, d.max_velocity)?,
+                max_acceleration: lim(
+                    "max_acceleration",
+                    self.max_acceleration,
+                    k,
+                    d.max_acceleration,
+                )?,
+                max_jerk: lim("max_jerk", self.max_jerk, k, d.max_jerk)?,
+            };
+        }
+        let angle = |name: &str, v: [Real; 3]| -> Result<Vector3<Real>, ServoError> {
+            let field = format!("orientation.{name}");
+            let t = finite3(&field, v)?;
+            if t.norm() < 0.9 * std::f64::consts::PI {
+                Ok(t)
+            } else {
+                Err(field_err(
+                    field,
+                    format!("{v:?}"),
+                    "expected a rotation vector shorter than 0.9 π rad",
+                ))
+            }
+        };
+        if let Some(v) = self.tracking {
+            spec.tracking = angle("tracking", v)?;
+        }
+        spec.safe = match self.safe {
+            Some(v) => angle("safe", v)?,
+            None => spec.tracking,
+        };
+        Ok(spec)
+    }
 }
 
 #[derive(Deserialize)]
@@ -502,6 +594,7 @@ impl Scenario {
             },
             processing_latency,
         };
+        let orientation = raw.orientation.validate()?;
         let ball = raw.ball.validate()?;
         let mut faults = Vec::with_capacity(raw.faults.len());
         for (i, f) in raw.faults.iter().enumerate() {
@@ -544,6 +637,7 @@ impl Scenario {
             plant,
             osc,
             supervisor,
+            orientation,
             obstacles,
             vision,
             ball,

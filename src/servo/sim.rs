@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use nalgebra::{Isometry3, Point3, SVector, Vector3};
+use nalgebra::{Isometry3, Point3, Rotation3, SVector, UnitQuaternion, Vector3};
 
 use super::controller::{ServoController, inverse_kinematics, tool_pose};
 use super::human::BallMotion;
@@ -243,10 +243,27 @@ impl Simulation {
         // Control part.
         let out = self.controller.cycle(t, self.latest.as_ref(), &self.joint);
         // Tool pose at the measured state (outside the control budget).
-        let tool = match forward_kinematics(&self.model, &mut self.data, self.joint.q.as_slice()) {
-            Ok(()) => frame_placement(&self.model, &self.data, self.tool).translation,
-            Err(_) => Vector3::repeat(Real::NAN),
-        };
+        let (tool, tool_orientation) =
+            match forward_kinematics(&self.model, &mut self.data, self.joint.q.as_slice()) {
+                Ok(()) => {
+                    let x = frame_placement(&self.model, &self.data, self.tool);
+                    (
+                        x.translation,
+                        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                            x.rotation,
+                        )),
+                    )
+                }
+                Err(_) => (
+                    Vector3::repeat(Real::NAN),
+                    UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(
+                        Real::NAN,
+                        Real::NAN,
+                        Real::NAN,
+                        Real::NAN,
+                    )),
+                ),
+            };
         // Plant.
         let tp = Instant::now();
         self.plant
@@ -268,6 +285,7 @@ impl Simulation {
             measurement: self.latest.map(|m| m.position),
             control: out,
             tool_position: tool,
+            tool_orientation,
             q,
             v,
             command_status,
