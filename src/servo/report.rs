@@ -6,6 +6,8 @@ use serde::Serialize;
 use super::controller::ControlOutput;
 use super::scenario::{DOF, Scenario};
 use crate::Real;
+use crate::limits::collision::{CollisionConfig, CollisionModel, Proximity, SelfCollision};
+use crate::model::{Data, forward_kinematics};
 use crate::osc::OscStatus;
 use crate::otg::OtgStatus;
 use crate::plant::{CommandStatus, StepStatus};
@@ -174,6 +176,10 @@ pub struct Summary {
     /// Smallest pair distance seen by the controller's collision model [m] (null: none within
     /// its influence distance).
     pub min_obstacle_distance_m: Option<Real>,
+    /// Smallest distance between the robot's collision shapes and the scenario's obstacles
+    /// over the run [m], recomputed from the measured joint positions (self-collision pairs
+    /// left out; null: no obstacles, or none within 1 m).
+    pub min_scene_obstacle_distance_m: Option<Real>,
     /// Cycles with a robot-obstacle contact in the plant.
     pub obstacle_contact_cycles: usize,
     /// Cycles whose OTG reference was outside the workspace.
@@ -200,6 +206,33 @@ pub struct Summary {
     pub plant_us: CycleStats,
     /// Vision simulation per cycle [µs] (not part of the budget).
     pub vision_us: CycleStats,
+}
+
+/// The smallest robot-obstacle distance of the run (outside the cycle: allocates).
+fn scene_obstacle_distance(scenario: &Scenario, reports: &[CycleReport]) -> Option<Real> {
+    if scenario.obstacles.is_empty() {
+        return None;
+    }
+    let config = CollisionConfig {
+        obstacles: scenario.obstacles.clone(),
+        self_collision: SelfCollision::Off,
+        influence_distance: 1.0,
+        ..CollisionConfig::default()
+    };
+    let mut collision = CollisionModel::new(&scenario.model, &config).ok()?;
+    let mut data = Data::new(&scenario.model);
+    let mut nearest = [Proximity::default(); 1];
+    let mut min: Option<Real> = None;
+    for r in reports {
+        if forward_kinematics(&scenario.model, &mut data, &r.q).is_err() {
+            continue;
+        }
+        if collision.update(&data, &mut nearest) > 0 {
+            let d = nearest[0].distance;
+            min = Some(min.map_or(d, |m: Real| m.min(d)));
+        }
+    }
+    min
 }
 
 fn tracking(v: Verdict) -> bool {
@@ -234,6 +267,7 @@ impl Summary {
             max_torque_ratio: 0.0,
             min_joint_margin_rad: Real::INFINITY,
             min_obstacle_distance_m: None,
+            min_scene_obstacle_distance_m: scene_obstacle_distance(scenario, reports),
             obstacle_contact_cycles: 0,
             workspace_violations: 0,
             tool_workspace_violations: 0,
