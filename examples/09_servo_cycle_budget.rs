@@ -3,10 +3,22 @@
 //! inputs are replayed 4× through fresh controllers; prints mean, p99, p99.9 and max per
 //! stage against the 1 ms cycle.
 //!
+//! Peer, side by side in the same run: rsruckig's `Ruckig<6>` fed, every cycle, the same
+//! 6-DOF input as our Cartesian OTG (the OTG state of the previous cycle, the supervisor's
+//! position target and the orientation target in the same exponential coordinates, the same
+//! limits B, time synchronisation). Ours includes the coordinate conversion to the
+//! `CartesianReference` (left Jacobian of SO(3)); rsruckig's figure is its `update` alone.
+//!
 //! `cargo run --release --example 09_servo_cycle_budget [-- SCENARIO [REPEATS]]`
 
+use std::time::Instant;
+
 use otg_servo::osc::JointState;
+use otg_servo::otg::cartesian::orientation_coordinates;
 use otg_servo::servo::{CycleStats, Scenario, ServoController, Simulation, tool_pose};
+use rsruckig::prelude::{
+    DataArrayOrVec, InputParameter, OutputParameter, Ruckig, Synchronization, ThrowErrorHandler,
+};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -23,19 +35,42 @@ fn main() -> anyhow::Result<()> {
     let tool = sc.model.frame_id(&sc.osc.tool_frame)?;
     let start = tool_pose(&sc.model, tool, &q0)?;
     let n = cycles.len() * repeats;
-    let (mut sup, mut otg, mut osc, mut all) = (
+    let (mut sup, mut otg, mut osc, mut all, mut peer) = (
+        Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
     let mut mismatches = 0;
+    let mut peer_errors = 0;
+    let limits = &sc.supervisor.limits.axes;
+    let rot = &sc.orientation.limits;
+    let mut input = InputParameter::<6>::new(None);
+    input.max_velocity = DataArrayOrVec::Stack(std::array::from_fn(|k| {
+        if k < 3 { limits[k].max_velocity } else { rot[k - 3].max_velocity }
+    }));
+    input.max_acceleration = DataArrayOrVec::Stack(std::array::from_fn(|k| {
+        if k < 3 { limits[k].max_acceleration } else { rot[k - 3].max_acceleration }
+    }));
+    input.max_jerk = DataArrayOrVec::Stack(std::array::from_fn(|k| {
+        if k < 3 { limits[k].max_jerk } else { rot[k - 3].max_jerk }
+    }));
+    input.synchronization = Synchronization::Time;
     for _ in 0..repeats {
         let mut controller = ServoController::new(&sc, &start, &q0)?;
         let mut joint = JointState::at_rest(&q0);
+        let mut ruckig = Ruckig::<6, ThrowErrorHandler>::new(None, sc.supervisor.cycle_time);
+        let mut ruckig_out = OutputParameter::<6>::new(None);
+        let reference = controller.otg().config().reference_orientation;
         for c in &cycles {
             joint.q.copy_from_slice(&c.q);
             joint.v.copy_from_slice(&c.v);
+            // The OTG state before this cycle (its last output).
+            let prev = controller.otg().output();
+            input.current_position = DataArrayOrVec::Stack(prev.new_position);
+            input.current_velocity = DataArrayOrVec::Stack(prev.new_velocity);
+            input.current_acceleration = DataArrayOrVec::Stack(prev.new_acceleration);
             let out = controller.cycle(c.time, c.measurement.as_ref(), &joint);
             if out.tau != c.tau {
                 mismatches += 1;
@@ -44,6 +79,18 @@ fn main() -> anyhow::Result<()> {
             otg.push(out.times.otg_us);
             osc.push(out.times.osc_us);
             all.push(out.times.control_us);
+            // The peer on the same input.
+            let theta = orientation_coordinates(&out.orientation_target, &reference);
+            let p = out.command.position;
+            let v = out.command.velocity;
+            input.target_position = DataArrayOrVec::Stack([p.x, p.y, p.z, theta.x, theta.y, theta.z]);
+            input.target_velocity = DataArrayOrVec::Stack([v.x, v.y, v.z, 0.0, 0.0, 0.0]);
+            let t0 = Instant::now();
+            let r = ruckig.update(&input, &mut ruckig_out);
+            peer.push(t0.elapsed().as_secs_f64() * 1e6);
+            if r.is_err() {
+                peer_errors += 1;
+            }
         }
     }
     println!(
@@ -55,7 +102,8 @@ fn main() -> anyhow::Result<()> {
     );
     for (name, v) in [
         ("supervisor", &sup),
-        ("OTG (3 DOF)", &otg),
+        ("Cartesian OTG (6 DOF, ours)", &otg),
+        ("peer: rsruckig Ruckig<6>::update, same inputs", &peer),
         ("model + QP (osc)", &osc),
         ("control part (sum)", &all),
     ] {
@@ -69,5 +117,13 @@ fn main() -> anyhow::Result<()> {
             s.mean / 10.0
         );
     }
+    let (a, b) = (CycleStats::of(&otg), CycleStats::of(&peer));
+    println!(
+        "OTG ours / rsruckig: mean {:.2}, p99 {:.2}, p99.9 {:.2}, max {:.2} (rsruckig errors: {peer_errors})",
+        a.mean / b.mean,
+        a.p99 / b.p99,
+        a.p999 / b.p999,
+        a.max / b.max
+    );
     Ok(())
 }

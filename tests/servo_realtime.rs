@@ -4,7 +4,7 @@
 
 mod servo_support;
 
-use otg_servo::servo::{FaultKind, FaultSpec, realtime};
+use otg_servo::servo::{CycleStats, FaultKind, FaultSpec, realtime};
 use otg_servo::target::{FaultReason, Verdict};
 
 #[test]
@@ -17,12 +17,25 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
     }];
     sc.duration = 1.2;
     let run = realtime::run(&sc, sc.cycles()).expect("real-time run");
+    let latency = CycleStats::of(&run.control_latency_us);
     println!(
-        "real time: {} cycles, {} overruns, worst lateness {:.0} µs, {} measurements",
+        "real time: {} cycles, {} control overruns (worst {:.0} µs past T), {} plant overruns, \
+         control latency µs mean {:.1} p99 {:.1} p99.9 {:.1} max {:.1}, {} measurements",
         run.reports.len(),
         run.overruns,
         run.max_lateness_us,
+        run.plant_overruns,
+        latency.mean,
+        latency.p99,
+        latency.p999,
+        latency.max,
         run.published
+    );
+    assert_eq!(run.control_latency_us.len(), run.reports.len());
+    assert!(run.overruns <= run.reports.len());
+    assert_eq!(
+        run.overruns,
+        run.control_latency_us.iter().filter(|l| **l > 1e3).count()
     );
     for r in run
         .reports
@@ -52,7 +65,7 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         .any(|r| r.time < 0.6 && matches!(r.control.command.verdict, Verdict::Tracking));
     assert!(tracking_before, "never tracked before the stall");
     // The watchdog fires: stale, not before the stall, and within the watchdog timeout after
-    // the last frame that was delivered, plus the worst cycle lateness of the run (wall-clock
+    // the last frame that was delivered, plus the worst control latency of the run (wall-clock
     // control time: a late cycle delays the check by its lateness, no more).
     let stale = run
         .reports
@@ -68,7 +81,7 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         .fold(0.0, f64::max);
     assert!(
         stale.time - last_arrival_before
-            <= sc.supervisor.watchdog_timeout + run.max_lateness_us * 1e-6 + 2e-3,
+            <= sc.supervisor.watchdog_timeout + latency.max * 1e-6 + 2e-3,
         "stale at {} s, last measurement at {} s",
         stale.time,
         last_arrival_before

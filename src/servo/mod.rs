@@ -41,4 +41,4 @@ pub use controller::{ControlOutput, ControlTimes, ServoController, inverse_kinem
 pub use human::{BallMotion, BallMotionSpec, HumanError, Segment, SegmentKind};
 pub use report::{CycleReport, CycleStats, SafetyEvent, Summary, VisionEvent};
 pub use scenario::{DOF, FaultKind, FaultSpec, OrientationSpec, Scenario, ServoError, VisionSpec};
-pub use sim::{ReplayCycle, Simulation};
+pub use sim::{PendingCycle, ReplayCycle, Simulation};

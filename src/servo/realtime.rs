@@ -3,18 +3,24 @@
 //! ([`crate::vision::mailbox`]).
 //!
 //! * control thread: every period T it waits for its deadline `start + k·T` (sleep, then a
-//!   short spin), reads the newest measurement from the mailbox, runs the control part and steps
-//!   the plant; a cycle that ends after the next deadline is an **overrun** (counted, with the
-//!   worst lateness). The control clock handed to the supervisor is the wall-clock time since
-//!   the start (the OTG still advances T per cycle).
+//!   short spin), reads the newest measurement from the mailbox and runs the control part
+//!   ([`Simulation::control_at`]); the torques are then handed to the plant, which steps
+//!   ([`Simulation::actuate`]). The pacing statistics are the **controller's**: the *control
+//!   latency* of a cycle is the time from its deadline to its torques being ready, and a cycle
+//!   whose torques are not ready by the next deadline is a **control overrun**. The plant step
+//!   is the robot's work (a real robot interface does not spend the controller's cycle on
+//!   physics); it is timed separately, and cycles whose plant step ends after the next
+//!   deadline are counted as **plant overruns** (they delay the next cycle's start, which then
+//!   shows up in its control latency). The control clock handed to the supervisor is the
+//!   wall-clock time since the start (the OTG still advances T per cycle).
 //! * vision thread: renders and tracks the synthetic rig on the wall clock (capture times =
 //!   wall time since start), the ball where the control thread last published it. A
 //!   [`FaultKind::Stall`](super::FaultKind::Stall) in the schedule blocks this thread for real (it sleeps through the
 //!   interval), so the supervisor's watchdog must catch it; covered cameras are injected
 //!   directly into the rig (no line-of-sight query: the plant lives in the other thread).
 //!
-//! The plant (rapier) runs inside the control thread as the stand-in for the robot; it
-//! allocates, which a real robot interface would not.
+//! The plant (rapier) runs inside the control thread, after the control part, as the stand-in
+//! for the robot; it allocates, which a real robot interface would not.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,10 +39,15 @@ use crate::vision::{MailboxReader, MailboxWriter, TargetMeasurement, mailbox};
 pub struct RealtimeRun {
     /// Every cycle's report.
     pub reports: Vec<CycleReport>,
-    /// Cycles that ended after the next cycle's deadline.
+    /// Control overruns: cycles whose torques were ready only after the next cycle's deadline.
     pub overruns: usize,
-    /// Worst lateness of a cycle's end past its deadline [µs].
+    /// Worst control latency past one period: max over cycles of (deadline → torques ready)
+    /// − T, or 0 if every cycle was in time [µs].
     pub max_lateness_us: Real,
+    /// Control latency (deadline → torques ready) per cycle [µs]: start jitter + control part.
+    pub control_latency_us: Vec<Real>,
+    /// Plant overruns: cycles whose plant step ended after the next cycle's deadline.
+    pub plant_overruns: usize,
     /// Measurements the vision thread published.
     pub published: usize,
 }
@@ -68,11 +79,16 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
     let control = std::thread::Builder::new()
         .name("otg-servo-control".into())
         .spawn(
-            move || -> Result<(Vec<CycleReport>, usize, Real), ServoError> {
-                let mut reports = Vec::with_capacity(cycles);
-                let mut overruns = 0;
-                let mut worst: Real = 0.0;
+            move || -> Result<Loop, ServoError> {
+                let mut out = Loop {
+                    reports: Vec::with_capacity(cycles),
+                    latency: Vec::with_capacity(cycles),
+                    overruns: 0,
+                    plant_overruns: 0,
+                    worst: 0.0,
+                };
                 let start = epoch;
+                let period_us = period * 1e6;
                 for k in 0..cycles {
                     let deadline = start + Duration::from_secs_f64(k as Real * period);
                     let now = Instant::now();
@@ -86,23 +102,31 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
                         }
                     }
                     let clock = start.elapsed().as_secs_f64();
-                    let Some(r) = sim.step_at(clock)? else { break };
-                    reports.push(r);
+                    let Some(pending) = sim.control_at(clock)? else {
+                        break;
+                    };
+                    let ready = Instant::now();
+                    let latency = ready.saturating_duration_since(deadline).as_secs_f64() * 1e6;
+                    out.latency.push(latency);
+                    if latency > period_us {
+                        out.overruns += 1;
+                        out.worst = out.worst.max(latency - period_us);
+                    }
+                    // The robot's half: the plant applies τ for one period.
+                    out.reports.push(sim.actuate(pending));
                     let next = deadline + Duration::from_secs_f64(period);
-                    let end = Instant::now();
-                    if end > next {
-                        overruns += 1;
-                        worst = worst.max((end - deadline).as_secs_f64() * 1e6 - period * 1e6);
+                    if Instant::now() > next {
+                        out.plant_overruns += 1;
                     }
                 }
-                Ok((reports, overruns, worst))
+                Ok(out)
             },
         )
         .map_err(|e| thread_error("control", &e))?;
     let result = control.join();
     stop.store(true, Ordering::Release);
     let published = vision.join().unwrap_or(0);
-    let (reports, overruns, max_lateness_us) = match result {
+    let out = match result {
         Ok(r) => r?,
         Err(_) => {
             return Err(ServoError::Field {
@@ -113,11 +137,22 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
         }
     };
     Ok(RealtimeRun {
-        reports,
-        overruns,
-        max_lateness_us,
+        reports: out.reports,
+        overruns: out.overruns,
+        max_lateness_us: out.worst,
+        control_latency_us: out.latency,
+        plant_overruns: out.plant_overruns,
         published,
     })
+}
+
+/// What the control thread hands back.
+struct Loop {
+    reports: Vec<CycleReport>,
+    latency: Vec<Real>,
+    overruns: usize,
+    plant_overruns: usize,
+    worst: Real,
 }
 
 fn thread_error(which: &str, e: &std::io::Error) -> ServoError {

@@ -181,6 +181,20 @@ impl Simulation {
     /// # Errors
     /// As [`Self::step`].
     pub fn step_at(&mut self, t: Real) -> Result<Option<CycleReport>, ServoError> {
+        match self.control_at(t)? {
+            Some(pending) => Ok(Some(self.actuate(pending))),
+            None => Ok(None),
+        }
+    }
+
+    /// The first half of a cycle at control time `t` [s]: read the joint state, move the ball
+    /// and the occluders, run the vision, run the control part. What a real controller does
+    /// before it hands τ to the robot interface; [`Self::actuate`] is the robot's half. `None`
+    /// once the scenario's duration is over.
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn control_at(&mut self, t: Real) -> Result<Option<PendingCycle>, ServoError> {
         if self.cycle >= self.cycles {
             return Ok(None);
         }
@@ -241,7 +255,29 @@ impl Simulation {
         let _ = (stalled, Point3::<Real>::origin(), Sight::Clear);
         let vision_us = tv.elapsed().as_secs_f64() * 1e6;
         // Control part.
-        let out = self.controller.cycle(t, self.latest.as_ref(), &self.joint);
+        let control = self.controller.cycle(t, self.latest.as_ref(), &self.joint);
+        Ok(Some(PendingCycle {
+            time: t,
+            ball,
+            ball_velocity,
+            vision: event,
+            control,
+            vision_us,
+        }))
+    }
+
+    /// The second half of a cycle (the robot's): the plant applies the torques of `pending`
+    /// for one period; the tool pose at the measured state is computed for the report. Not part
+    /// of the control budget.
+    pub fn actuate(&mut self, pending: PendingCycle) -> CycleReport {
+        let PendingCycle {
+            time: t,
+            ball,
+            ball_velocity,
+            vision: event,
+            control: out,
+            vision_us,
+        } = pending;
         // Tool pose at the measured state (outside the control budget).
         let (tool, tool_orientation) =
             match forward_kinematics(&self.model, &mut self.data, self.joint.q.as_slice()) {
@@ -295,7 +331,7 @@ impl Simulation {
             plant_us,
         };
         self.cycle += 1;
-        Ok(Some(report))
+        report
     }
 
     /// Runs the remaining cycles, calling `progress` with every report.
@@ -313,6 +349,24 @@ impl Simulation {
         }
         Ok(reports)
     }
+}
+
+/// A cycle whose control part has run ([`Simulation::control_at`]) and whose torques the
+/// plant has not applied yet ([`Simulation::actuate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PendingCycle {
+    /// Control-clock time [s].
+    pub time: Real,
+    /// True ball position [m].
+    pub ball: Vector3<Real>,
+    /// True ball velocity [m/s].
+    pub ball_velocity: Vector3<Real>,
+    /// Vision outcome.
+    pub vision: VisionEvent,
+    /// The control part's output (τ).
+    pub control: super::controller::ControlOutput,
+    /// Vision duration [µs].
+    pub vision_us: Real,
 }
 
 /// The inputs of the control part in one cycle of a recorded run, for replaying it through a
