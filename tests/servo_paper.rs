@@ -29,6 +29,24 @@ fn paper_scenario_summary_is_within_its_bounds() {
         s.tracking_max_mm
     );
     assert!(s.ball_rms_mm < 55.0, "ball RMS {} mm", s.ball_rms_mm);
+    // Orientation: the paper scenario holds the start orientation (tracking = safe = 0), so the
+    // OTG's orientation DOFs stay at rest and the tool keeps its orientation within the
+    // controller's tracking error (measured 0.003 mrad RMS, 0.010 mrad max).
+    assert_eq!(s.scenario, "paper");
+    assert!(
+        s.orientation_rms_mrad < 0.5,
+        "orientation RMS {} mrad",
+        s.orientation_rms_mrad
+    );
+    assert!(
+        s.orientation_max_mrad < 2.0,
+        "orientation max {} mrad",
+        s.orientation_max_mrad
+    );
+    assert!(s.final_orientation_error_mrad < 2.0);
+    assert!(s.max_orientation_jerk_ratio <= 1.0 + 1e-9);
+    assert!(s.max_orientation_velocity_ratio <= 1.0 + 1e-9);
+    assert!(s.max_orientation_acceleration_ratio <= 1.0 + 1e-9);
     assert!(
         s.ball_rms_cycles > 15_000,
         "{} tracking cycles",
@@ -58,11 +76,13 @@ fn paper_scenario_summary_is_within_its_bounds() {
         .min_obstacle_distance_m
         .expect("self-collision pairs within influence");
     assert!(d > sc.osc.collision.safety_distance, "min distance {d} m");
+    assert_eq!(s.min_scene_obstacle_distance_m, None, "no scene obstacles");
     assert_eq!(s.obstacle_contact_cycles, 0);
     assert_eq!(s.workspace_violations, 0);
     assert_eq!(s.tool_workspace_violations, 0);
-    // OTG step-2 fallbacks (unsynchronized profiles, within B): a known limit of the otg stage.
-    assert!(s.otg_failures <= 500, "{} OTG fallbacks", s.otg_failures);
+    // OTG step-2 fallbacks (unsynchronized profiles, within B): a known limit of the otg stage
+    // (measured 24 with the 6-DOF Cartesian OTG, 378 with the former position-only Otg<3>).
+    assert!(s.otg_failures <= 100, "{} OTG fallbacks", s.otg_failures);
     assert_eq!(s.qp_fallbacks, 0);
     // 60 Hz for 25 s (the first frame teaches the colour model); 1.485 s covered ≈ 89 frames.
     assert!(s.vision_valid + s.vision_invalid >= 1495);
@@ -85,6 +105,8 @@ fn paper_scenario_summary_is_within_its_bounds() {
     assert!((8.0..=8.2).contains(&back), "resumed at {back} s");
     // Cycle times are measured, not asserted against a budget (see benches/cycle.rs); they must
     // be consistent statistics.
-    let c = s.cycle_us;
-    assert!(c.mean > 0.0 && c.p99 <= c.p999 && c.p999 <= c.max && c.mean <= c.max);
+    for c in [s.cycle_us, s.otg_us, s.plant_us, s.vision_us] {
+        assert!(c.mean > 0.0 && c.p99 <= c.p999 && c.p999 <= c.max && c.mean <= c.max);
+    }
+    assert!(s.otg_us.mean <= s.cycle_us.mean);
 }
