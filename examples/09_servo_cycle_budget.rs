@@ -48,13 +48,25 @@ fn main() -> anyhow::Result<()> {
     let rot = &sc.orientation.limits;
     let mut input = InputParameter::<6>::new(None);
     input.max_velocity = DataArrayOrVec::Stack(std::array::from_fn(|k| {
-        if k < 3 { limits[k].max_velocity } else { rot[k - 3].max_velocity }
+        if k < 3 {
+            limits[k].max_velocity
+        } else {
+            rot[k - 3].max_velocity
+        }
     }));
     input.max_acceleration = DataArrayOrVec::Stack(std::array::from_fn(|k| {
-        if k < 3 { limits[k].max_acceleration } else { rot[k - 3].max_acceleration }
+        if k < 3 {
+            limits[k].max_acceleration
+        } else {
+            rot[k - 3].max_acceleration
+        }
     }));
     input.max_jerk = DataArrayOrVec::Stack(std::array::from_fn(|k| {
-        if k < 3 { limits[k].max_jerk } else { rot[k - 3].max_jerk }
+        if k < 3 {
+            limits[k].max_jerk
+        } else {
+            rot[k - 3].max_jerk
+        }
     }));
     input.synchronization = Synchronization::Time;
     for _ in 0..repeats {
@@ -83,7 +95,8 @@ fn main() -> anyhow::Result<()> {
             let theta = orientation_coordinates(&out.orientation_target, &reference);
             let p = out.command.position;
             let v = out.command.velocity;
-            input.target_position = DataArrayOrVec::Stack([p.x, p.y, p.z, theta.x, theta.y, theta.z]);
+            input.target_position =
+                DataArrayOrVec::Stack([p.x, p.y, p.z, theta.x, theta.y, theta.z]);
             input.target_velocity = DataArrayOrVec::Stack([v.x, v.y, v.z, 0.0, 0.0, 0.0]);
             let t0 = Instant::now();
             let r = ruckig.update(&input, &mut ruckig_out);

@@ -101,7 +101,10 @@ fn smoke_scenario_tracks_switches_to_safe_and_recovers_within_limits() {
     let start_rot = reports[0].tool_orientation;
     let safe_rot = UnitQuaternion::from_scaled_axis(sc.orientation.safe) * start_rot;
     let tilt = at.tool_orientation.angle_to(&safe_rot);
-    assert!(tilt < 2e-3, "{tilt} rad from the safe orientation at arrival");
+    assert!(
+        tilt < 2e-3,
+        "{tilt} rad from the safe orientation at arrival"
+    );
     assert!(
         s.orientation_max_mrad < 5.0,
         "orientation error {} mrad",
@@ -118,7 +121,9 @@ fn smoke_scenario_tracks_switches_to_safe_and_recovers_within_limits() {
     // The orientation really moved (by the full tilt, twice: to safe at the start for lack of
     // a measurement and at the cover, back at each recovery).
     assert!(s.max_orientation_velocity_ratio > 0.5);
-    let back_rot = reports.last().map(|r| r.tool_orientation.angle_to(&start_rot));
+    let back_rot = reports
+        .last()
+        .map(|r| r.tool_orientation.angle_to(&start_rot));
     assert!(
         back_rot.is_some_and(|a| a < 2e-3),
         "end orientation {back_rot:?} rad from the tracking orientation"

@@ -61,10 +61,7 @@ fn the_tool_driven_at_an_obstacle_keeps_the_safety_distance_and_tracks_again() {
     // max) and on the ball within the vision latency and noise (measured 5.4 mm RMS).
     let late: Vec<_> = reports.iter().filter(|r| r.time >= 3.0).collect();
     assert!(late.len() >= 1900);
-    let late_max = late
-        .iter()
-        .map(|r| r.tracking_error())
-        .fold(0.0, f64::max);
+    let late_max = late.iter().map(|r| r.tracking_error()).fold(0.0, f64::max);
     assert!(late_max < 1e-3, "tracking error {late_max} m after 3 s");
     let late_ball = (late
         .iter()
@@ -72,6 +69,9 @@ fn the_tool_driven_at_an_obstacle_keeps_the_safety_distance_and_tracks_again() {
         .sum::<f64>()
         / late.len() as f64)
         .sqrt();
-    assert!(late_ball < 0.015, "tool vs ball RMS {late_ball} m after 3 s");
+    assert!(
+        late_ball < 0.015,
+        "tool vs ball RMS {late_ball} m after 3 s"
+    );
     assert!(late.iter().all(|r| near(&r.ball) > radius + d_s));
 }

@@ -172,7 +172,8 @@ impl ServoController {
         let start_pose = Isometry3::from_parts(Translation3::from(init.position), start.rotation);
         Ok(Self {
             supervisor: Supervisor::new(sup.clone()),
-            otg: CartesianOtg::new(config, 0.0, &start_pose).with_synchronization(Synchronization::Time),
+            otg: CartesianOtg::new(config, 0.0, &start_pose)
+                .with_synchronization(Synchronization::Time),
             tracking_orientation: orientation_from_coordinates(
                 &scenario.orientation.tracking,
                 &reference_orientation,

@@ -78,50 +78,48 @@ pub fn run(scenario: &Scenario, cycles: usize) -> Result<RealtimeRun, ServoError
     let period = scenario.supervisor.cycle_time;
     let control = std::thread::Builder::new()
         .name("otg-servo-control".into())
-        .spawn(
-            move || -> Result<Loop, ServoError> {
-                let mut out = Loop {
-                    reports: Vec::with_capacity(cycles),
-                    latency: Vec::with_capacity(cycles),
-                    overruns: 0,
-                    plant_overruns: 0,
-                    worst: 0.0,
-                };
-                let start = epoch;
-                let period_us = period * 1e6;
-                for k in 0..cycles {
-                    let deadline = start + Duration::from_secs_f64(k as Real * period);
-                    let now = Instant::now();
-                    if deadline > now {
-                        let wait = deadline - now;
-                        if wait > Duration::from_micros(300) {
-                            std::thread::sleep(wait - Duration::from_micros(200));
-                        }
-                        while Instant::now() < deadline {
-                            std::hint::spin_loop();
-                        }
+        .spawn(move || -> Result<Loop, ServoError> {
+            let mut out = Loop {
+                reports: Vec::with_capacity(cycles),
+                latency: Vec::with_capacity(cycles),
+                overruns: 0,
+                plant_overruns: 0,
+                worst: 0.0,
+            };
+            let start = epoch;
+            let period_us = period * 1e6;
+            for k in 0..cycles {
+                let deadline = start + Duration::from_secs_f64(k as Real * period);
+                let now = Instant::now();
+                if deadline > now {
+                    let wait = deadline - now;
+                    if wait > Duration::from_micros(300) {
+                        std::thread::sleep(wait - Duration::from_micros(200));
                     }
-                    let clock = start.elapsed().as_secs_f64();
-                    let Some(pending) = sim.control_at(clock)? else {
-                        break;
-                    };
-                    let ready = Instant::now();
-                    let latency = ready.saturating_duration_since(deadline).as_secs_f64() * 1e6;
-                    out.latency.push(latency);
-                    if latency > period_us {
-                        out.overruns += 1;
-                        out.worst = out.worst.max(latency - period_us);
-                    }
-                    // The robot's half: the plant applies τ for one period.
-                    out.reports.push(sim.actuate(pending));
-                    let next = deadline + Duration::from_secs_f64(period);
-                    if Instant::now() > next {
-                        out.plant_overruns += 1;
+                    while Instant::now() < deadline {
+                        std::hint::spin_loop();
                     }
                 }
-                Ok(out)
-            },
-        )
+                let clock = start.elapsed().as_secs_f64();
+                let Some(pending) = sim.control_at(clock)? else {
+                    break;
+                };
+                let ready = Instant::now();
+                let latency = ready.saturating_duration_since(deadline).as_secs_f64() * 1e6;
+                out.latency.push(latency);
+                if latency > period_us {
+                    out.overruns += 1;
+                    out.worst = out.worst.max(latency - period_us);
+                }
+                // The robot's half: the plant applies τ for one period.
+                out.reports.push(sim.actuate(pending));
+                let next = deadline + Duration::from_secs_f64(period);
+                if Instant::now() > next {
+                    out.plant_overruns += 1;
+                }
+            }
+            Ok(out)
+        })
         .map_err(|e| thread_error("control", &e))?;
     let result = control.join();
     stop.store(true, Ordering::Release);
