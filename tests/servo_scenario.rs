@@ -31,8 +31,15 @@ fn shipped_scenarios_load() {
         assert_eq!(s.faults.len(), 1);
         assert_eq!(s.osc.collision.obstacles.len(), s.obstacles.len());
     }
+    let o = Scenario::from_toml_str(&text("obstacle"), &dir()).expect("obstacle");
+    assert!(o.faults.is_empty());
+    assert_eq!(o.obstacles.len(), 1);
+    assert_eq!(o.osc.collision.obstacles.len(), 1);
     let p = Scenario::from_toml_str(&text("paper"), &dir()).unwrap();
     assert_eq!(p.cycles(), 25_000);
+    assert_eq!(p.orientation.safe, nalgebra::Vector3::zeros());
+    let s = Scenario::from_toml_str(&text("smoke"), &dir()).unwrap();
+    assert!((s.orientation.safe - nalgebra::Vector3::new(0.0, 0.25, 0.0)).norm() < 1e-12);
     assert!((p.faults[0].start - 6.515).abs() < 1e-12);
 }
 

@@ -407,6 +407,30 @@ fn plots(
                 ],
             ));
         }
+        // Orientation: angle from the start orientation (the safe state may tilt the tool).
+        if let Some(first) = reports.first() {
+            let r0 = first.tool_orientation;
+            panels.push((
+                "orientation: angle from start [rad]",
+                vec![
+                    (
+                        "target",
+                        RED,
+                        pick(win, &|r| r.control.orientation_target.angle_to(&r0)),
+                    ),
+                    (
+                        "OTG",
+                        BLUE,
+                        pick(win, &|r| r.control.reference.pose.rotation.angle_to(&r0)),
+                    ),
+                    (
+                        "tool",
+                        GREEN,
+                        pick(win, &|r| r.tool_orientation.angle_to(&r0)),
+                    ),
+                ],
+            ));
+        }
         panels.push((
             "verdict (1 = tracking)",
             vec![(
@@ -451,6 +475,14 @@ fn plots(
                     "|tool − ball|",
                     RED,
                     pick(all, &|r| (r.tool_position - r.ball).norm() * 1e3),
+                )],
+            ),
+            (
+                "tool − OTG orientation [mrad]",
+                vec![(
+                    "angle(tool, OTG)",
+                    BLUE,
+                    pick(all, &|r| r.orientation_error() * 1e3),
                 )],
             ),
         ],
