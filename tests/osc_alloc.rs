@@ -140,7 +140,7 @@ fn cycles_without_clarabel_do_not_allocate() {
         osc.update(&reference, plant.state(), &mut tau);
         for k in 0..300 {
             let state = plant.state().clone();
-            let ops = allocations(|| {
+            let ops = heap_operations(|| {
                 osc.update(&reference, &state, &mut tau);
             });
             let report = *osc.report();
