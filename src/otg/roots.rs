@@ -1,5 +1,8 @@
 //! Bounded root finding: bracketed Brent (inverse quadratic / secant / bisection) with a
-//! fixed maximal number of iterations, so that a worst-case calculation time exists.
+//! fixed maximal number of iterations, so that a worst-case calculation time exists; the real
+//! roots of quadratics (closed form) and of cubics on an interval (split at the closed-form
+//! critical points into monotone pieces, each solved by bracketed Newton with bisection
+//! safeguard and a fixed iteration cap).
 
 use crate::Real;
 
@@ -88,6 +91,112 @@ pub(crate) fn brent(
     b
 }
 
+/// Iteration cap of the safeguarded Newton in [`cubic_roots_in`]; bisection alone shrinks the
+/// bracket by 2⁻⁸⁰ in as many steps, and Newton converges in a handful on simple roots.
+const POLY_ITERATIONS: usize = 80;
+
+/// The real roots of `a x² + b x + c` (any of the coefficients may be zero), ascending; the
+/// count is 0, 1 or 2 (a double root is reported once). Cancellation-free formula.
+#[inline]
+pub(crate) fn quadratic_roots(a: Real, b: Real, c: Real) -> ([Real; 2], usize) {
+    if a == 0.0 {
+        if b == 0.0 {
+            return ([0.0; 2], 0);
+        }
+        return ([-c / b, 0.0], 1);
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return ([0.0; 2], 0);
+    }
+    if disc == 0.0 {
+        return ([-0.5 * b / a, 0.0], 1);
+    }
+    let q = -0.5 * (b + disc.sqrt().copysign(b));
+    if q == 0.0 {
+        // b == 0 and c == 0 with disc > 0 is impossible; b == 0: ±sqrt(-c/a).
+        return ([0.0; 2], 0);
+    }
+    let (x1, x2) = (q / a, c / q);
+    if x1 < x2 {
+        ([x1, x2], 2)
+    } else {
+        ([x2, x1], 2)
+    }
+}
+
+/// `c[0] + c[1] x + c[2] x² + c[3] x³` and its derivative.
+#[inline]
+fn cubic_eval(c: &[Real; 4], x: Real) -> (Real, Real) {
+    let p = c[0] + x * (c[1] + x * (c[2] + x * c[3]));
+    let d = c[1] + x * (2.0 * c[2] + x * 3.0 * c[3]);
+    (p, d)
+}
+
+/// The roots of odd multiplicity (sign changes) of the cubic `c[0] + c[1] x + c[2] x² +
+/// c[3] x³` inside the open interval `(lo, hi)`, ascending, written to `out`; returns the
+/// count. Leading coefficients may vanish. Bounded: at most 3 monotone pieces, each with at
+/// most [`POLY_ITERATIONS`] safeguarded Newton steps.
+pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
+    let mut pts = [lo, 0.0, 0.0, hi];
+    let mut n = 1;
+    let (crit, nc) = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
+    for &x in &crit[..nc] {
+        if x > lo && x < hi {
+            pts[n] = x;
+            n += 1;
+        }
+    }
+    pts[n] = hi;
+    n += 1;
+    let mut count = 0;
+    let (mut fa, _) = cubic_eval(c, lo);
+    for k in 1..n {
+        let (a, b) = (pts[k - 1], pts[k]);
+        let (fb, _) = cubic_eval(c, b);
+        if k < n - 1 && fb == 0.0 {
+            out[count] = b;
+            count += 1;
+        } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
+            out[count] = safe_newton(c, a, b, fa);
+            count += 1;
+        }
+        fa = fb;
+    }
+    count
+}
+
+/// A root of the cubic in `[a, b]`, monotone there with `f(a) = fa` and `f(b)` of opposite
+/// signs: Newton steps kept inside the shrinking bracket, bisection otherwise.
+fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
+    let rising = fa < 0.0;
+    let mut x = 0.5 * (a + b);
+    for _ in 0..POLY_ITERATIONS {
+        let (f, d) = cubic_eval(c, x);
+        if f == 0.0 {
+            return x;
+        }
+        if (f < 0.0) == rising {
+            a = x;
+        } else {
+            b = x;
+        }
+        let newton = x - f / d;
+        let next = if newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+        if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs()
+            || b - a <= 4.0 * Real::EPSILON * x.abs()
+        {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,6 +205,39 @@ mod tests {
     fn finds_cube_root() {
         let r = brent(|x| x * x * x - 2.0, 0.0, 2.0, -2.0, 6.0);
         assert!((r - 2f64.cbrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn quadratic_roots_are_accurate() {
+        let (r, n) = quadratic_roots(1.0, -1e8, 1.0);
+        assert_eq!(n, 2);
+        assert!((r[0] - 1e-8).abs() < 1e-22 && (r[1] - 1e8).abs() < 1e-6);
+        assert_eq!(quadratic_roots(0.0, 2.0, -1.0), ([0.5, 0.0], 1));
+        assert_eq!(quadratic_roots(1.0, 0.0, 1.0).1, 0);
+    }
+
+    #[test]
+    fn cubic_roots_inside_an_interval() {
+        // (x - 1)(x - 2)(x + 3) = x³ - 7x + 6.
+        let c = [6.0, -7.0, 0.0, 1.0];
+        let mut out = [0.0; 3];
+        let n = cubic_roots_in(&c, -10.0, 10.0, &mut out);
+        assert_eq!(n, 3);
+        for (x, e) in out.iter().zip([-3.0, 1.0, 2.0]) {
+            assert!((x - e).abs() < 1e-14, "{x} {e}");
+        }
+        assert_eq!(cubic_roots_in(&c, 1.5, 10.0, &mut out), 1);
+        assert!((out[0] - 2.0).abs() < 1e-14);
+        // Degenerate leading coefficients: a line.
+        assert_eq!(
+            cubic_roots_in(&[-1.0, 2.0, 0.0, 0.0], 0.0, 1.0, &mut out),
+            1
+        );
+        assert!((out[0] - 0.5).abs() < 1e-15);
+        // Two close roots: (x - 1)(x - 1 - 1e-7).
+        let c = [1.0 + 1e-7, -(2.0 + 1e-7), 1.0, 0.0];
+        assert_eq!(cubic_roots_in(&c, 0.0, 2.0, &mut out), 2);
+        assert!((out[0] - 1.0).abs() < 1e-8 && (out[1] - 1.0 - 1e-7).abs() < 1e-8);
     }
 
     #[test]

@@ -7,21 +7,20 @@
 //! backwards in time). The displacement `D(vp)` of the two halves is a continuous, piecewise
 //! smooth function of `vp`; its breakpoints are where a half changes direction or starts an
 //! acceleration plateau. Step 1 candidates are the roots of `D(vp) = Δp` on `[v_min, v_max]`
-//! (found per smooth piece by bracketing on a small fixed grid and bounded Brent iterations)
-//! and the cruises at `v_max` / `v_min` when `D` there falls short. The shortest candidate is
+//! and the cruises at `v_max` / `v_min` when `D` there falls short. On every smooth piece the
+//! slope of `D` has the closed form of [`HalfSlope`], and its zeros are the roots of a
+//! polynomial of degree ≤ 3; they split the piece into monotone sub-intervals, each holding
+//! at most one root, found by one bounded Brent (no sampling, no local searches). The shortest candidate is
 //! time-optimal; the others give the blocked intervals (durations for which no profile exists).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
-use super::roots::brent;
+use super::roots::{brent, cubic_roots_in, quadratic_roots};
 use super::transition::{Transition, transition};
 use crate::Real;
 
 /// Largest number of step-1 candidates kept.
 pub(crate) const MAX_CANDIDATES: usize = 12;
-
-/// Interior sample fractions of every smooth piece of `D(vp)`.
-const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
 
 /// The position problem of one DOF after the brake.
 #[derive(Clone, Copy, Debug)]
@@ -252,6 +251,154 @@ impl PositionProblem {
     }
 }
 
+/// The slope of one half's displacement on a smooth piece of `D(vp)`.
+///
+/// With the half mirrored to rise (sign `s`), its peak acceleration is `u = √(w0 + w1·vp)`
+/// without a plateau (`w1 = s·J`, `w0 = a0²/2 − s·J·v0`) or the limit `u = √w0` with one
+/// (`w1 = 0`), and `dD_half/dvp = s·vp/u + u/(2J) = (n0 + n1·vp) / (J·u)`: without plateau
+/// `n1 = 3/2·s·J`, `n0 = w0/2`; with plateau `n1 = s·J`, `n0 = w0/2`. (Differentiate the
+/// displacement of the two jerk segments, or of the plateau, with respect to `u`.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct HalfSlope {
+    pub n0: Real,
+    pub n1: Real,
+    pub w0: Real,
+    pub w1: Real,
+}
+
+impl HalfSlope {
+    /// The half from `(v0, a0)` to `(vp, 0)` under `a_min < 0 < a_max`, jerk `jm` (the same
+    /// case split as [`transition`]).
+    #[inline]
+    pub fn new(v0: Real, a0: Real, vp: Real, a_max: Real, a_min: Real, jm: Real) -> Self {
+        let dv = vp - v0;
+        let up = dv >= a0 * 0.5 * a0.abs() / jm;
+        let (s, lim) = if up { (1.0, a_max) } else { (-1.0, -a_min) };
+        let h = 0.5 * a0 * a0;
+        if h + jm * s * dv > lim * lim {
+            let w0 = lim * lim;
+            Self {
+                n0: 0.5 * w0,
+                n1: s * jm,
+                w0,
+                w1: 0.0,
+            }
+        } else {
+            let w0 = h - jm * s * v0;
+            Self {
+                n0: 0.5 * w0,
+                n1: 1.5 * s * jm,
+                w0,
+                w1: s * jm,
+            }
+        }
+    }
+
+    /// `n0 + n1·x` (the slope times `J·u`).
+    #[inline]
+    fn numerator(&self, x: Real) -> Real {
+        self.n0 + self.n1 * x
+    }
+
+    /// The slope `dD_half/dvp` at `x`.
+    #[cfg(test)]
+    pub fn slope(&self, x: Real, jm: Real) -> Real {
+        let u = (self.w0 + self.w1 * x).max(0.0).sqrt();
+        self.numerator(x) / (jm * u)
+    }
+}
+
+impl PositionProblem {
+    /// The slopes of the two halves' displacements at peak velocity `vp`.
+    #[inline]
+    pub fn half_slopes(&self, vp: Real) -> (HalfSlope, HalfSlope) {
+        let l = &self.lim;
+        (
+            HalfSlope::new(self.v0, self.a0, vp, l.a_max, l.a_min, l.j_max),
+            HalfSlope::new(self.vf, -self.af, vp, -l.a_min, -l.a_max, l.j_max),
+        )
+    }
+
+    /// `dD/dvp` at `vp` (inside a smooth piece).
+    #[cfg(test)]
+    pub fn slope(&self, vp: Real) -> Real {
+        let (h1, h2) = self.half_slopes(vp);
+        h1.slope(vp, self.lim.j_max) + h2.slope(vp, self.lim.j_max)
+    }
+
+    /// The stationary points of `D` inside the smooth piece `(lo, hi)` (no breakpoint inside),
+    /// ascending; returns the count (≤ 3).
+    #[cfg(test)]
+    pub fn stationary_points(&self, lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
+        stationary_points(self.half_slopes(0.5 * (lo + hi)), lo, hi, out)
+    }
+}
+
+/// The stationary points of `D` inside a smooth piece `(lo, hi)` whose halves have the slopes
+/// `(h1, h2)`, ascending; returns the count (≤ 3).
+///
+/// `D' = 0` reads `N1·u2 + N2·u1 = 0` with `N = n0 + n1·x`, `u² = w0 + w1·x`; squaring
+/// gives `N1²·u2² − N2²·u1² = 0`, quadratic or cubic in `x` (linear `D'` with two
+/// plateaus); its roots that come from `N1·u2 = N2·u1` instead are dropped.
+fn stationary_points(
+    (h1, h2): (HalfSlope, HalfSlope),
+    lo: Real,
+    hi: Real,
+    out: &mut [Real; 3],
+) -> usize {
+    if h1.w1 == 0.0 && h2.w1 == 0.0 {
+        // Two plateaus: D' is linear.
+        let (u1, u2) = (h1.w0.sqrt(), h2.w0.sqrt());
+        let b = h1.n1 * u2 + h2.n1 * u1;
+        if b != 0.0 {
+            out[0] = -(h1.n0 * u2 + h2.n0 * u1) / b;
+            return usize::from(out[0] > lo && out[0] < hi);
+        }
+        return 0;
+    }
+    let mut raw = [0.0; 3];
+    let nr = if h1.w1 == h2.w1 {
+        // Same direction, no plateau: N2 = N1 + dc/2, u2² = u1² + dc, so the squared
+        // equation is dc·(N1² − N1·u1² − dc/4·u1²) (free of cancellation as dc → 0).
+        let dc = h2.w0 - h1.w0;
+        let (n0, n1, w0, w1) = (h1.n0, h1.n1, h1.w0, h1.w1);
+        let (r, nq) = quadratic_roots(
+            n1 * (n1 - w1),
+            n1 * (n0 - w0) + n0 * (n1 - w1) - 0.25 * dc * w1,
+            n0 * (n0 - w0) - 0.25 * dc * w0,
+        );
+        let mut m = 0;
+        for &x in &r[..nq] {
+            if x > lo && x < hi {
+                raw[m] = x;
+                m += 1;
+            }
+        }
+        m
+    } else {
+        let sq = |h: &HalfSlope| [h.n0 * h.n0, 2.0 * h.n0 * h.n1, h.n1 * h.n1];
+        let (q1, q2) = (sq(&h1), sq(&h2));
+        let mut c = [0.0; 4];
+        for k in 0..3 {
+            c[k] += q1[k] * h2.w0 - q2[k] * h1.w0;
+            c[k + 1] += q1[k] * h2.w1 - q2[k] * h1.w1;
+        }
+        cubic_roots_in(&c, lo, hi, &mut raw)
+    };
+    // Keep the roots of the sum S = N1·u2 + N2·u1, drop those of the difference.
+    let mut m = 0;
+    for &x in &raw[..nr] {
+        let u1 = (h1.w0 + h1.w1 * x).max(0.0).sqrt();
+        let u2 = (h2.w0 + h2.w1 * x).max(0.0).sqrt();
+        let (a, b) = (h1.numerator(x) * u2, h2.numerator(x) * u1);
+        if (a + b).abs() <= (a - b).abs() {
+            out[m] = x;
+            m += 1;
+        }
+    }
+    m
+}
+
 /// The result of step 1 for one DOF.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Step1 {
@@ -354,7 +501,10 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         });
     }
 
-    // Roots of D(vp) = Δp, piece by piece.
+    // Roots of D(vp) = Δp, piece by piece: every piece is split at the stationary points of
+    // D (closed form, see [`PositionProblem::stationary_points`]) into sub-intervals where D
+    // is monotone, so each holds at most one root, found by one bounded Brent. Two roots close
+    // together (a narrow dip) lie on both sides of the stationary point between them.
     let mut xa = pts[0];
     let mut ga = d_lo - dp;
     let root = |s: &mut Step1, x: Real| {
@@ -369,71 +519,19 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     if ga == 0.0 {
         root(&mut s, xa);
     }
-    // The sample before `xa` (for two roots close together between three samples of the same
-    // sign: a local minimum of |g| at the middle one is refined by a bounded golden section).
-    let mut prev: Option<(Real, Real)> = None;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
-        let w = hi - lo;
-        for i in 0..=PIECE_SAMPLES.len() {
-            let xb = if i < PIECE_SAMPLES.len() {
-                lo + PIECE_SAMPLES[i] * w
-            } else {
-                hi
-            };
+        let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+        let mut sp = [0.0; 3];
+        let ns = stationary_points((h1, h2), lo, hi, &mut sp);
+        for i in 0..=ns {
+            let xb = if i < ns { sp[i] } else { hi };
             let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
             if gb == 0.0 {
                 root(&mut s, xb);
             } else if (ga < 0.0 && gb > 0.0) || (ga > 0.0 && gb < 0.0) {
-                let x = brent(g, xa, xb, ga, gb);
-                root(&mut s, x);
-                // Approaching this sign change, g may have crossed zero and come back between
-                // the two previous samples (a narrow dip at a breakpoint).
-                if let Some((xp, gp)) = prev
-                    && gp != 0.0
-                    && (gp > 0.0) == (ga > 0.0)
-                    && ga.abs() < gp.abs()
-                {
-                    let sg = ga.signum();
-                    let (xm, gm) = golden_min(|x| sg * g(x), xp, xa);
-                    if gm < 0.0 {
-                        let gm = sg * gm;
-                        root(&mut s, brent(g, xp, xm, gp, gm));
-                        root(&mut s, brent(g, xm, xa, gm, ga));
-                    }
-                }
-            } else if let Some((_, gp)) = prev
-                && ga != 0.0
-                && gp != 0.0
-                && (gp > 0.0) != (ga > 0.0)
-                && (gb > 0.0) == (ga > 0.0)
-                && ga.abs() < gb.abs()
-            {
-                // Just after a sign change, g may come back across zero and leave again
-                // between the next two samples (a narrow dip after a breakpoint).
-                let sg = ga.signum();
-                let (xm, gm) = golden_min(|x| sg * g(x), xa, xb);
-                if gm < 0.0 {
-                    let gm = sg * gm;
-                    root(&mut s, brent(g, xa, xm, ga, gm));
-                    root(&mut s, brent(g, xm, xb, gm, gb));
-                }
-            } else if let Some((xp, gp)) = prev
-                && ga != 0.0
-                && (gp > 0.0) == (ga > 0.0)
-                && (gb > 0.0) == (ga > 0.0)
-                && ga.abs() < gp.abs()
-                && ga.abs() <= gb.abs()
-            {
-                let sg = ga.signum();
-                let (xm, gm) = golden_min(|x| sg * g(x), xp, xb);
-                if gm < 0.0 {
-                    let gm = sg * gm;
-                    root(&mut s, brent(g, xp, xm, gp, gm));
-                    root(&mut s, brent(g, xm, xb, gm, gb));
-                }
+                root(&mut s, brent(g, xa, xb, ga, gb));
             }
-            prev = Some((xa, ga));
             xa = xb;
             ga = gb;
         }
@@ -484,37 +582,6 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         }
     }
     Some(s)
-}
-
-/// Golden-section iterations of [`golden_min`] (the bracket shrinks to 0.618^60 ≈ 3e-13).
-const GOLDEN_ITERATIONS: usize = 60;
-
-/// A minimum `(x, f(x))` of `f` on `[a, b]` by a bounded golden section (exact for unimodal
-/// `f`; otherwise some local minimum).
-pub(crate) fn golden_min(f: impl Fn(Real) -> Real, mut a: Real, mut b: Real) -> (Real, Real) {
-    const R: Real = 0.618_033_988_749_894_8;
-    let mut c = b - R * (b - a);
-    let mut d = a + R * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..GOLDEN_ITERATIONS {
-        if fc < 0.0 || fd < 0.0 {
-            break;
-        }
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - R * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + R * (b - a);
-            fd = f(d);
-        }
-    }
-    if fc < fd { (c, fc) } else { (d, fd) }
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
@@ -644,6 +711,128 @@ mod tests {
             a_min: -1.0,
             j_max: 1.0,
         }
+    }
+
+    /// A random problem with the start acceleration and target inside the limits.
+    fn random_problem(r: &mut crate::math::SplitMix) -> PositionProblem {
+        let lim = Limits {
+            v_max: r.range([0.2, 3.0]),
+            v_min: -r.range([0.2, 3.0]),
+            a_max: r.range([0.05, 3.0]),
+            a_min: -r.range([0.05, 3.0]),
+            j_max: r.range([0.2, 30.0]),
+        };
+        let mut a = |lo: Real, hi: Real| lo + (hi - lo) * r.uniform();
+        PositionProblem {
+            v0: a(lim.v_min, lim.v_max),
+            a0: a(0.9 * lim.a_min, 0.9 * lim.a_max),
+            vf: a(lim.v_min, lim.v_max),
+            af: a(0.9 * lim.a_min, 0.9 * lim.a_max),
+            dp: a(-3.0, 3.0),
+            lim,
+            p_tol: 1e-8,
+        }
+    }
+
+    #[test]
+    fn slope_is_the_derivative_of_the_displacement() {
+        let mut r = crate::math::SplitMix(7);
+        let mut checked = 0;
+        for _ in 0..2000 {
+            let pb = random_problem(&mut r);
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for k in 0..n - 1 {
+                let (lo, hi) = (pts[k], pts[k + 1]);
+                let h = 1e-6 * (hi - lo);
+                for f in [0.1, 0.5, 0.9] {
+                    let x = lo + f * (hi - lo);
+                    let fd = (pb.eval(x + h).0 - pb.eval(x - h).0) / (2.0 * h);
+                    let d = pb.slope(x);
+                    // Truncation plus the rounding of D amplified by 1/h.
+                    let tol = 1e-5 * (1.0 + d.abs()) + 1e-13 * (1.0 + pb.eval(x).0.abs()) / h;
+                    assert!(
+                        (fd - d).abs() <= tol,
+                        "{pb:?} at {x}: finite difference {fd}, slope {d}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 6000);
+    }
+
+    #[test]
+    fn stationary_points_split_pieces_into_monotone_parts() {
+        // On every sub-interval between breakpoints and stationary points, the slope keeps
+        // one sign on a dense grid; every interior stationary point has a vanishing slope.
+        let mut r = crate::math::SplitMix(11);
+        let mut found = 0;
+        for _ in 0..2000 {
+            let pb = random_problem(&mut r);
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for k in 0..n - 1 {
+                let (lo, hi) = (pts[k], pts[k + 1]);
+                let mut sp = [0.0; 3];
+                let ns = pb.stationary_points(lo, hi, &mut sp);
+                found += ns;
+                let mut edges = [lo, 0.0, 0.0, 0.0, hi];
+                edges[1..=ns].copy_from_slice(&sp[..ns]);
+                edges[ns + 1] = hi;
+                for &x in &sp[..ns] {
+                    let scale = pb.slope(x - 1e-3 * (hi - lo)).abs() + 1e-9;
+                    assert!(pb.slope(x).abs() <= 1e-6 * scale.max(1.0), "{pb:?} at {x}");
+                }
+                for e in 0..=ns {
+                    let (a, b) = (edges[e], edges[e + 1]);
+                    let mut sign = 0.0;
+                    for i in 1..200 {
+                        let x = a + (b - a) * (i as Real) / 200.0;
+                        let d = pb.slope(x);
+                        if d.abs() < 1e-9 {
+                            continue;
+                        }
+                        if sign == 0.0 {
+                            sign = d.signum();
+                        }
+                        assert_eq!(sign, d.signum(), "{pb:?}: slope changes sign at {x}");
+                    }
+                }
+            }
+        }
+        assert!(found > 100, "{found}");
+    }
+
+    #[test]
+    fn every_sign_change_on_a_dense_grid_is_a_candidate() {
+        // Every sign change of D(vp) − Δp on a dense grid has a peak candidate in its grid
+        // cell (the case that once missed two roots on a piece with two plateaus).
+        let mut r = crate::math::SplitMix(5);
+        let mut changes = 0;
+        for _ in 0..400 {
+            let mut pb = random_problem(&mut r);
+            // Targets that move make several roots (blocked intervals) common.
+            pb.dp *= 0.3;
+            let s = step1(&pb).expect("step 1");
+            let l = pb.lim;
+            let m = 4000;
+            let x_of = |i: usize| l.v_min + (l.v_max - l.v_min) * (i as Real) / (m as Real);
+            let mut prev = pb.eval(l.v_min).0 - pb.dp;
+            for i in 1..=m {
+                let g = pb.eval(x_of(i)).0 - pb.dp;
+                if (g < 0.0) != (prev < 0.0) {
+                    changes += 1;
+                    let (a, b) = (x_of(i - 1), x_of(i));
+                    let hit = s.candidates[..s.count]
+                        .iter()
+                        .any(|c| c.family == Family::Peak && c.tc == 0.0 && c.vp >= a && c.vp <= b);
+                    assert!(hit, "{pb:?}: root in [{a}, {b}] missed");
+                }
+                prev = g;
+            }
+        }
+        assert!(changes > 200, "{changes}");
     }
 
     #[test]
