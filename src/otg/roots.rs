@@ -167,10 +167,17 @@ pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real;
 }
 
 /// A root of the cubic in `[a, b]`, monotone there with `f(a) = fa` and `f(b)` of opposite
-/// signs: Newton steps kept inside the shrinking bracket, bisection otherwise.
+/// signs: Newton steps kept inside the shrinking bracket (from the secant point), bisection
+/// otherwise; stops at the resolution of `f64` relative to the bracket's scale (also for a root
+/// at or near zero).
 fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
     let rising = fa < 0.0;
-    let mut x = 0.5 * (a + b);
+    let (fb, _) = cubic_eval(c, b);
+    let tol = 2.0 * Real::EPSILON * a.abs().max(b.abs());
+    let mut x = a - fa * (b - a) / (fb - fa);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
     for _ in 0..POLY_ITERATIONS {
         let (f, d) = cubic_eval(c, x);
         if f == 0.0 {
@@ -187,9 +194,7 @@ fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
         } else {
             0.5 * (a + b)
         };
-        if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs()
-            || b - a <= 4.0 * Real::EPSILON * x.abs()
-        {
+        if (next - x).abs() <= tol || b - a <= 2.0 * tol {
             return next;
         }
         x = next;
@@ -238,6 +243,18 @@ mod tests {
         let c = [1.0 + 1e-7, -(2.0 + 1e-7), 1.0, 0.0];
         assert_eq!(cubic_roots_in(&c, 0.0, 2.0, &mut out), 2);
         assert!((out[0] - 1.0).abs() < 1e-8 && (out[1] - 1.0 - 1e-7).abs() < 1e-8);
+    }
+
+    #[test]
+    fn cubic_root_at_zero_converges() {
+        // x (x - 1)(x + 1) = x³ - x: the middle root is exactly 0.
+        let mut out = [0.0; 3];
+        let n = cubic_roots_in(&[0.0, -1.0, 0.0, 1.0], -0.5, 2.0, &mut out);
+        assert_eq!(n, 2);
+        assert!(
+            out[0].abs() < 1e-15 && (out[1] - 1.0).abs() < 1e-15,
+            "{out:?}"
+        );
     }
 
     #[test]
