@@ -1,5 +1,5 @@
 // Side-by-side timing of Pinocchio's C++ algorithms on the same URDF (loaded by Pinocchio), states and call pattern as
-// examples/04_04_dynamics_timing.rs. Built and run by tests/pinocchio_timing.sh. Prints one line per
+// examples/04_dynamics_timing.rs. Built and run by tests/pinocchio_timing.sh. Prints one line per
 // algorithm: "<name> <median µs per call over rounds> <best round µs per call>".
 #include <algorithm>
 #include <chrono>

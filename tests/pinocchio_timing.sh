@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Side-by-side per-call timing: otg-servo (examples/04_04_dynamics_timing.rs) vs Pinocchio's C++
+# Side-by-side per-call timing: otg-servo (examples/04_dynamics_timing.rs) vs Pinocchio's C++
 # (tests/pinocchio_timing.cpp, compiled against the `pin` wheel), same URDF, same call pattern,
 # run alternately ROUNDS times in one session; prints the medians and the ratio ours / Pinocchio.
-# Needs: pip install pin cmeel-eigen; g++. Usage: bash tests/pinocchio_timing.sh [ROUNDS]
+# Needs: pip install pin cmeel-eigen; g++. Usage: [PROFILE=test-opt] bash tests/pinocchio_timing.sh [ROUNDS]
+# (PROFILE: the cargo profile of our binary, default release; test-opt reuses `make test`'s build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
+PROFILE=${PROFILE:-release}
 OUT=target/pinocchio_timing
 mkdir -p "$OUT"
 PREFIX=$(python3 -c "import cmeel, os; print(os.path.join(os.path.dirname(os.path.dirname(cmeel.__file__)), 'cmeel.prefix'))")
@@ -19,10 +21,10 @@ if [ ! -x "$OUT/pinocchio_timing" ] || [ tests/pinocchio_timing.cpp -nt "$OUT/pi
 fi
 URDF=robots/kuka_lwr4/kuka_lwr4.urdf
 python3 -c "import pinocchio as pin, sys; pin.buildModelFromUrdf(sys.argv[1]).saveToBinary(sys.argv[2])" "$URDF" "$OUT/lwr.bin"
-cargo build --release --example 04_dynamics_timing >&2
+cargo build --profile "$PROFILE" --example 04_dynamics_timing >&2
 : > "$OUT/ours.txt"; : > "$OUT/pin.txt"
 for r in $(seq "$ROUNDS"); do
-  target/release/examples/04_dynamics_timing "$URDF" lwr_flange | grep -v '^#' >> "$OUT/ours.txt"
+  "target/$PROFILE/examples/04_dynamics_timing" "$URDF" lwr_flange | grep -v '^#' >> "$OUT/ours.txt"
   "$OUT/pinocchio_timing" "$OUT/lwr.bin" lwr_flange >> "$OUT/pin.txt"
 done
 python3 - "$OUT/ours.txt" "$OUT/pin.txt" <<'PY'

@@ -4,37 +4,46 @@ use nalgebra::DMatrix;
 
 use super::data::Data;
 use super::error::DynamicsError;
-use super::kinematics::{check_q, joint_motion, update_placement};
+use super::joint_transform::{act_force, act_inertia, inertia_times_axis, project_force};
+use super::kinematics::{check_q, update_placement};
 use super::tree::Model;
 use crate::math::Real;
 
-/// Fills `data.m` (both triangles) from the placements already in `data.o_mi`.
+/// Fills `data.m` (both triangles) from the joint transforms already in `data.li_mi`.
 ///
-/// World-frame variant of the composite rigid-body algorithm: the composite inertias are summed
-/// in the base frame (no transform on the way up), and `M[j][i] = S_jᵀ (Y_i^c S_i)` is one 6-dot
-/// per ancestor pair, with the joint motion subspaces `S_j` expressed in the base frame.
+/// Featherstone's composite rigid-body algorithm in the body frames: leaves to root, the
+/// composite inertia `Yc_i` (own frame, 10 numbers: mass, first moment, symmetric rotational
+/// inertia) gives the column force `F = Yc_i S_i` (for a revolute joint about a coordinate axis
+/// a column pick, no product); `F` is carried up the ancestors with one force transform per
+/// step (`M[j][i] = S_jᵀ F`, a component pick), and `Yc_i` is added into its parent's frame. The
+/// joint transforms' structure (a plane rotation) keeps every transform at 4-multiplication
+/// rotations ([`super::joint_transform`]). Only the lower triangle is computed, then mirrored.
 pub(crate) fn crba_from_placements(model: &Model, data: &mut Data) {
     let n = model.nv();
-    data.m.fill(0.0);
-    for i in 0..n {
-        let b = &model.bodies[i];
-        let o = &data.o_mi[i];
-        data.ycrb[i] = o.act_inertia(&b.inertia);
-        data.s_world[i] = o.act_motion(&joint_motion(b, 1.0));
+    if !model.is_chain() {
+        // Bodies on different branches couple with a zero entry that no pass writes.
+        data.m.fill(0.0);
+    }
+    for (y, b) in data.ycrb.iter_mut().zip(&model.bodies) {
+        *y = b.inertia;
     }
     for i in (0..n).rev() {
-        let f = data.ycrb[i].mul_motion(&data.s_world[i]);
-        data.m[(i, i)] = data.s_world[i].dot(&f) + model.armature[i];
-        let mut j = i;
-        while let Some(p) = model.bodies[j].parent {
+        let b = &model.bodies[i];
+        let yi = data.ycrb[i];
+        let mut f = inertia_times_axis(b, &yi);
+        data.m[(i, i)] = project_force(b, &f) + model.armature[i];
+        let (mut j, mut bj) = (i, b);
+        while let Some(p) = bj.parent {
+            f = act_force(bj, &data.li_mi[j], &f);
             j = p;
-            let mji = data.s_world[j].dot(&f);
-            data.m[(j, i)] = mji;
+            bj = &model.bodies[j];
+            let mji = project_force(bj, &f);
             data.m[(i, j)] = mji;
+            data.m[(j, i)] = mji;
         }
-        if let Some(p) = model.bodies[i].parent {
-            let yi = data.ycrb[i];
-            data.ycrb[p] = data.ycrb[p].add(&yi);
+        if let Some(p) = b.parent {
+            let yp = act_inertia(b, &data.li_mi[i], &yi);
+            data.ycrb[p] = data.ycrb[p].add(&yp);
         }
     }
 }

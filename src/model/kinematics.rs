@@ -2,7 +2,9 @@
 
 use super::data::Data;
 use super::error::DynamicsError;
-use super::spatial::{Force, Motion, Transform, axis_angle};
+pub(crate) use super::joint_transform::{joint_motion, project_force};
+use super::joint_transform::{act_inv_motion, compose};
+use super::spatial::{Transform, axis_angle};
 use nalgebra::Matrix3;
 
 use super::tree::{AxisShape, Body, JointKind, Model};
@@ -75,38 +77,13 @@ pub(crate) fn joint_transform(b: &Body, q: Real) -> Transform {
     }
 }
 
-/// `S·s`: the joint's motion for joint velocity (or acceleration) `s`, in the body frame.
-#[inline]
-pub(crate) fn joint_motion(b: &Body, s: Real) -> Motion {
-    let w = b.joint.axis * s;
-    match b.joint.kind {
-        JointKind::Revolute | JointKind::Continuous => Motion {
-            linear: nalgebra::Vector3::zeros(),
-            angular: w,
-        },
-        JointKind::Prismatic => Motion {
-            linear: w,
-            angular: nalgebra::Vector3::zeros(),
-        },
-    }
-}
-
-/// `Sᵀ f`: the joint-axis component of a body-frame force.
-#[inline]
-pub(crate) fn project_force(b: &Body, f: &Force) -> Real {
-    match b.joint.kind {
-        JointKind::Revolute | JointKind::Continuous => b.joint.axis.dot(&f.angular),
-        JointKind::Prismatic => b.joint.axis.dot(&f.linear),
-    }
-}
-
 /// Updates `li_mi` and `o_mi` of body `i` from `q_i` (parents first).
 #[inline]
 pub(crate) fn update_placement(model: &Model, data: &mut Data, i: usize, qi: Real) {
     let b = &model.bodies[i];
     let li = joint_transform(b, qi);
     data.o_mi[i] = match b.parent {
-        Some(p) => data.o_mi[p].compose(&li),
+        Some(p) => compose(&data.o_mi[p], b, &li),
         None => li,
     };
     data.li_mi[i] = li;
@@ -140,7 +117,7 @@ pub fn forward_kinematics_velocity(
         let b = &model.bodies[i];
         let vj = joint_motion(b, v[i]);
         data.v[i] = match b.parent {
-            Some(p) => data.li_mi[i].act_inv_motion(&data.v[p]).add(&vj),
+            Some(p) => act_inv_motion(b, &data.li_mi[i], &data.v[p]).add(&vj),
             None => vj,
         };
     }
@@ -171,8 +148,8 @@ pub fn forward_kinematics_acceleration(
             Some(p) => {
                 let li = &data.li_mi[i];
                 (
-                    li.act_inv_motion(&data.v[p]).add(&vj),
-                    li.act_inv_motion(&data.a_kin[p]).add(&aj),
+                    act_inv_motion(b, li, &data.v[p]).add(&vj),
+                    act_inv_motion(b, li, &data.a_kin[p]).add(&aj),
                 )
             }
             None => (vj, aj),

@@ -47,6 +47,7 @@ mod crba;
 mod data;
 mod error;
 mod frames;
+mod joint_transform;
 mod kinematics;
 mod rnea;
 pub mod spatial;

@@ -84,12 +84,27 @@ pub(crate) enum AxisShape {
     General,
 }
 
+/// Structure of the parent → body rotation `R(q)` of a joint, whatever `q`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum RotationShape {
+    /// A rotation about the parent's x axis (`R` acts in the y–z plane only).
+    AboutX,
+    /// About y (acts in the z–x plane).
+    AboutY,
+    /// About z (acts in the x–y plane); also used for the identity (prismatic, unrotated).
+    AboutZ,
+    /// Any rotation.
+    General,
+}
+
 /// Precomputed structure of a joint, used to skip multiplications in the hot loops.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct JointShape {
     pub(crate) axis: AxisShape,
     /// The joint placement's rotation is exactly the identity.
     pub(crate) unrotated: bool,
+    /// Structure of the parent → body rotation (from `axis`, `unrotated` and the joint kind).
+    pub(crate) rotation: RotationShape,
 }
 
 impl JointShape {
@@ -104,9 +119,20 @@ impl JointShape {
         } else {
             AxisShape::General
         };
+        let unrotated = joint.placement.rotation == Matrix3::identity();
+        let rotation = match (joint.kind, unrotated, axis) {
+            (_, false, _) | (JointKind::Revolute | JointKind::Continuous, _, AxisShape::General) => {
+                RotationShape::General
+            }
+            (JointKind::Prismatic, true, _) => RotationShape::AboutZ,
+            (_, true, AxisShape::X(_)) => RotationShape::AboutX,
+            (_, true, AxisShape::Y(_)) => RotationShape::AboutY,
+            (_, true, AxisShape::Z(_)) => RotationShape::AboutZ,
+        };
         JointShape {
             axis,
-            unrotated: joint.placement.rotation == Matrix3::identity(),
+            unrotated,
+            rotation,
         }
     }
 }
@@ -240,6 +266,15 @@ impl Model {
     #[inline]
     pub fn nv(&self) -> usize {
         self.bodies.len()
+    }
+
+    /// Whether the tree is one serial chain (`parent(i) = i − 1`, body 0 on the base).
+    #[inline]
+    pub(crate) fn is_chain(&self) -> bool {
+        self.bodies
+            .iter()
+            .enumerate()
+            .all(|(i, b)| b.parent == i.checked_sub(1))
     }
 
     /// The bodies in topological order.
