@@ -4,7 +4,10 @@ use nalgebra::DVector;
 
 use super::data::Data;
 use super::error::DynamicsError;
-use super::kinematics::{check_len, check_q, joint_motion, project_force, update_placement};
+use super::joint_transform::{
+    act_articulated, act_force, act_inv_motion, articulated_times_axis, joint_motion, project_force,
+};
+use super::kinematics::{check_len, check_q, update_joint_transform};
 use super::spatial::{ArticulatedInertia, Motion};
 use super::tree::Model;
 use crate::math::Real;
@@ -14,6 +17,8 @@ use crate::math::Real;
 ///
 /// Fails with [`DynamicsError::NotPositiveDefinite`] when an articulated pivot is ≤ 0 (a moving
 /// body without mass or inertia about its joint and no armature). Hot path: no allocation.
+/// Updates the joint transforms and body velocities, not the base placements of the bodies
+/// (see [`forward_kinematics`](super::forward_kinematics)).
 pub fn aba<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -27,11 +32,11 @@ pub fn aba<'d>(
     check_len("tau", tau, n)?;
     // Pass 1: kinematics, bias terms.
     for i in 0..n {
-        update_placement(model, data, i, q[i]);
+        update_joint_transform(model, data, i, q[i]);
         let b = &model.bodies[i];
         let vj = joint_motion(b, v[i]);
         let vi = match b.parent {
-            Some(p) => data.li_mi[i].act_inv_motion(&data.v[p]).add(&vj),
+            Some(p) => act_inv_motion(b, &data.li_mi[i], &data.v[p]).add(&vj),
             None => vj,
         };
         data.v[i] = vi;
@@ -42,7 +47,7 @@ pub fn aba<'d>(
     // Pass 2: articulated inertias, leaves to root.
     for i in (0..n).rev() {
         let b = &model.bodies[i];
-        let u = data.ia[i].mul_motion(&joint_motion(b, 1.0));
+        let u = articulated_times_axis(b, &data.ia[i]);
         let d = project_force(b, &u) + model.armature[i];
         if d.is_nan() || d <= 0.0 {
             return Err(DynamicsError::NotPositiveDefinite { joint: i });
@@ -59,9 +64,9 @@ pub fn aba<'d>(
             pa.linear += u.linear * k;
             pa.angular += u.angular * k;
             let li = data.li_mi[i];
-            let ia_p = li.act_articulated(&ia);
+            let ia_p = act_articulated(b, &li, &ia);
             data.ia[p].add_assign(&ia_p);
-            data.pa[p] = data.pa[p].add(&li.act_force(&pa));
+            data.pa[p] = data.pa[p].add(&act_force(b, &li, &pa));
         }
     }
     // Pass 3: accelerations, root to leaves.
@@ -73,8 +78,8 @@ pub fn aba<'d>(
         let b = &model.bodies[i];
         let li = &data.li_mi[i];
         let ap = match b.parent {
-            Some(p) => li.act_inv_motion(&data.a[p]),
-            None => li.act_inv_motion(&root_acc),
+            Some(p) => act_inv_motion(b, li, &data.a[p]),
+            None => act_inv_motion(b, li, &root_acc),
         };
         let ai = ap.add(&data.c[i]);
         let u = &data.u[i];

@@ -3,7 +3,8 @@
 use super::crba::crba_from_placements;
 use super::data::Data;
 use super::error::DynamicsError;
-use super::kinematics::{check_len, check_q, joint_motion, project_force, update_placement};
+use super::joint_transform::{act_force, act_inv_motion, joint_motion, project_force};
+use super::kinematics::{check_len, check_q, update_placement};
 use super::spatial::Motion;
 use super::tree::Model;
 use crate::math::Real;
@@ -34,10 +35,10 @@ pub fn compute_all_terms(
         let (vi, ai) = match b.parent {
             Some(p) => {
                 let li = &data.li_mi[i];
-                let vi = li.act_inv_motion(&data.v[p]).add(&vj);
+                let vi = act_inv_motion(b, li, &data.v[p]).add(&vj);
                 (
                     vi,
-                    li.act_inv_motion(&data.a_kin[p]).add(&vi.cross_motion(&vj)),
+                    act_inv_motion(b, li, &data.a_kin[p]).add(&vi.cross_motion(&vj)),
                 )
             }
             None => (vj, Motion::zero()),
@@ -64,8 +65,8 @@ pub fn compute_all_terms(
         data.g[i] = project_force(b, &fg);
         if let Some(p) = b.parent {
             let li = &data.li_mi[i];
-            data.f[p] = data.f[p].add(&li.act_force(&f));
-            data.f_g[p] = data.f_g[p].add(&li.act_force(&fg));
+            data.f[p] = data.f[p].add(&act_force(b, li, &f));
+            data.f_g[p] = data.f_g[p].add(&act_force(b, li, &fg));
         }
     }
     crba_from_placements(model, data);

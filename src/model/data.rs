@@ -28,8 +28,10 @@ pub struct Data {
     pub(crate) f: Vec<Force>,
     /// Gravity-only body forces (local), used by `compute_all_terms`.
     pub(crate) f_g: Vec<Force>,
-    /// Composite rigid-body inertias (CRBA), body `i`'s own frame.
+    /// Composite rigid-body inertias (CRBA, trees), body `i`'s own frame.
     pub(crate) ycrb: Vec<Inertia>,
+    /// Joint unit motions `S_i` in the base frame (CRBA).
+    pub(crate) s_world: Vec<Motion>,
     /// Articulated inertias (local).
     pub(crate) ia: Vec<ArticulatedInertia>,
     /// Articulated bias forces (local).
@@ -67,6 +69,7 @@ impl Data {
             f: vec![Force::zero(); n],
             f_g: vec![Force::zero(); n],
             ycrb: vec![Inertia::zero(); n],
+            s_world: vec![Motion::zero(); n],
             ia: vec![ArticulatedInertia::default(); n],
             pa: vec![Force::zero(); n],
             u: vec![Force::zero(); n],

@@ -304,6 +304,54 @@ pub(crate) fn inertia_times_axis(b: &Body, y: &Inertia) -> Force {
     }
 }
 
+/// `IA S`: an articulated inertia (body frame) times the joint's unit motion `S`.
+#[inline]
+pub(crate) fn articulated_times_axis(b: &Body, ia: &ArticulatedInertia) -> Force {
+    let revolute = !matches!(b.joint.kind, JointKind::Prismatic);
+    match (revolute, axis_index(b.shape.axis)) {
+        (true, Some((k, pos))) => {
+            // IA (0, a) = (B a, C a) with a = ±e_k.
+            let (l, a) = (ia.b.column(k).into_owned(), ia.c.column(k).into_owned());
+            if pos {
+                Force {
+                    linear: l,
+                    angular: a,
+                }
+            } else {
+                Force {
+                    linear: -l,
+                    angular: -a,
+                }
+            }
+        }
+        _ => ia.mul_motion(&joint_motion(b, 1.0)),
+    }
+}
+
+/// The joint's unit motion `S` expressed in the base frame, from the body placement `o`.
+#[inline]
+pub(crate) fn joint_axis_world(b: &Body, o: &Transform) -> Motion {
+    let revolute = !matches!(b.joint.kind, JointKind::Prismatic);
+    let axis = match axis_index(b.shape.axis) {
+        Some((k, pos)) => {
+            let col = o.rotation.column(k).into_owned();
+            if pos { col } else { -col }
+        }
+        None => o.rotation * b.joint.axis,
+    };
+    if revolute {
+        Motion {
+            linear: o.translation.cross(&axis),
+            angular: axis,
+        }
+    } else {
+        Motion {
+            linear: axis,
+            angular: Vector3::zeros(),
+        }
+    }
+}
+
 /// `S·s`: the joint's motion for joint velocity (or acceleration) `s`, in the body frame.
 #[inline]
 pub(crate) fn joint_motion(b: &Body, s: Real) -> Motion {
@@ -439,9 +487,17 @@ mod tests {
                         axis
                     },
                 });
+                let w = o.act_motion(&joint_motion(&b, 1.0));
+                let s = joint_axis_world(&b, &o);
+                assert!((w.linear - s.linear).norm() < 1e-15);
+                assert!((w.angular - s.angular).norm() < 1e-15);
                 let s = inertia_times_axis(&b, &y);
                 assert!((ys.linear - s.linear).norm() < 1e-15);
                 assert!((ys.angular - s.angular).norm() < 1e-15);
+                let us = ia.mul_motion(&joint_motion(&b, 1.0));
+                let s = articulated_times_axis(&b, &ia);
+                assert!((us.linear - s.linear).norm() < 1e-15);
+                assert!((us.angular - s.angular).norm() < 1e-15);
                 let dot = match kind {
                     JointKind::Prismatic => axis.dot(&f.linear),
                     _ => axis.dot(&f.angular),

@@ -2,8 +2,9 @@
 
 use super::data::Data;
 use super::error::DynamicsError;
-pub(crate) use super::joint_transform::{joint_motion, project_force};
+use super::joint_transform::joint_motion;
 use super::joint_transform::{act_inv_motion, compose};
+use super::sincos::sin_cos;
 use super::spatial::{Transform, axis_angle};
 use nalgebra::Matrix3;
 
@@ -41,7 +42,7 @@ pub(crate) fn check_q(model: &Model, data: &Data, q: &[Real]) -> Result<(), Dyna
 #[inline]
 fn joint_rotation(b: &Body, q: Real) -> Matrix3<Real> {
     let plane = |positive: bool| {
-        let (s, c) = q.sin_cos();
+        let (s, c) = sin_cos(q);
         (if positive { s } else { -s }, c)
     };
     match b.shape.axis {
@@ -75,6 +76,13 @@ pub(crate) fn joint_transform(b: &Body, q: Real) -> Transform {
             Transform::new(p.rotation, p.translation + p.rotation * (b.joint.axis * q))
         }
     }
+}
+
+/// Updates `li_mi` of body `i` from `q_i` only (not its base placement `o_mi`): enough for
+/// the algorithms that work in the body frames (CRBA, ABA).
+#[inline]
+pub(crate) fn update_joint_transform(model: &Model, data: &mut Data, i: usize, qi: Real) {
+    data.li_mi[i] = joint_transform(&model.bodies[i], qi);
 }
 
 /// Updates `li_mi` and `o_mi` of body `i` from `q_i` (parents first).

@@ -50,6 +50,7 @@ mod frames;
 mod joint_transform;
 mod kinematics;
 mod rnea;
+mod sincos;
 pub mod spatial;
 mod tree;
 mod urdf;

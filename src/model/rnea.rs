@@ -4,7 +4,8 @@ use nalgebra::DVector;
 
 use super::data::Data;
 use super::error::DynamicsError;
-use super::kinematics::{check_len, check_q, joint_motion, project_force, update_placement};
+use super::joint_transform::{act_force, act_inv_motion, joint_motion, project_force};
+use super::kinematics::{check_len, check_q, update_placement};
 use super::spatial::{Force, Motion};
 use super::tree::Model;
 use crate::math::Real;
@@ -21,8 +22,11 @@ fn rnea_impl(model: &Model, data: &mut Data, q: &[Real], v: &[Real], a: Option<&
         let b = &model.bodies[i];
         let li = data.li_mi[i];
         let (vp, ap) = match b.parent {
-            Some(p) => (li.act_inv_motion(&data.v[p]), li.act_inv_motion(&data.a[p])),
-            None => (Motion::zero(), li.act_inv_motion(&root_acc)),
+            Some(p) => (
+                act_inv_motion(b, &li, &data.v[p]),
+                act_inv_motion(b, &li, &data.a[p]),
+            ),
+            None => (Motion::zero(), act_inv_motion(b, &li, &root_acc)),
         };
         let vj = joint_motion(b, v[i]);
         let vi = vp.add(&vj);
@@ -41,7 +45,7 @@ fn rnea_impl(model: &Model, data: &mut Data, q: &[Real], v: &[Real], a: Option<&
         let fi = data.f[i];
         data.tau[i] = project_force(b, &fi) + a.map_or(0.0, |a| model.armature[i] * a[i]);
         if let Some(p) = b.parent {
-            data.f[p] = data.f[p].add(&data.li_mi[i].act_force(&fi));
+            data.f[p] = data.f[p].add(&act_force(b, &data.li_mi[i], &fi));
         }
     }
 }
@@ -103,7 +107,7 @@ pub fn generalized_gravity<'d>(
         let fi = data.f_g[i];
         data.g[i] = project_force(b, &fi);
         if let Some(p) = b.parent {
-            data.f_g[p] = data.f_g[p].add(&data.li_mi[i].act_force(&fi));
+            data.f_g[p] = data.f_g[p].add(&act_force(b, &data.li_mi[i], &fi));
         }
     }
     Ok(&data.g)

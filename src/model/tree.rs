@@ -121,7 +121,8 @@ impl JointShape {
         };
         let unrotated = joint.placement.rotation == Matrix3::identity();
         let rotation = match (joint.kind, unrotated, axis) {
-            (_, false, _) | (JointKind::Revolute | JointKind::Continuous, _, AxisShape::General) => {
+            (_, false, _)
+            | (JointKind::Revolute | JointKind::Continuous, _, AxisShape::General) => {
                 RotationShape::General
             }
             (JointKind::Prismatic, true, _) => RotationShape::AboutZ,
