@@ -4,6 +4,7 @@
 # run alternately ROUNDS times in one session; prints the medians and the ratio ours / Pinocchio.
 # Needs: pip install pin cmeel-eigen; g++. Usage: [PROFILE=test-opt] bash tests/pinocchio_timing.sh [ROUNDS]
 # (PROFILE: the cargo profile of our binary, default release; test-opt reuses `make test`'s build).
+# CARGO_FLAGS: extra cargo flags, e.g. --no-default-features (the example needs no vision).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-3}
@@ -21,7 +22,7 @@ if [ ! -x "$OUT/pinocchio_timing" ] || [ tests/pinocchio_timing.cpp -nt "$OUT/pi
 fi
 URDF=robots/kuka_lwr4/kuka_lwr4.urdf
 python3 -c "import pinocchio as pin, sys; pin.buildModelFromUrdf(sys.argv[1]).saveToBinary(sys.argv[2])" "$URDF" "$OUT/lwr.bin"
-cargo build --profile "$PROFILE" --example 04_dynamics_timing >&2
+cargo build --profile "$PROFILE" ${CARGO_FLAGS:-} --example 04_dynamics_timing >&2
 : > "$OUT/ours.txt"; : > "$OUT/pin.txt"
 for r in $(seq "$ROUNDS"); do
   "target/$PROFILE/examples/04_dynamics_timing" "$URDF" lwr_flange | grep -v '^#' >> "$OUT/ours.txt"

@@ -10,16 +10,16 @@ use crate::math::Real;
 /// 2/π.
 const TWO_OVER_PI: Real = std::f64::consts::FRAC_2_PI;
 /// First 33 bits of π/2 (so that `k · PIO2_HI` is exact for |k| < 2^20).
-const PIO2_HI: Real = 1.570_796_326_734_125_614_17;
+const PIO2_HI: Real = Real::from_bits(0x3FF9_21FB_5440_0000);
 /// π/2 − `PIO2_HI`.
-const PIO2_LO: Real = 6.077_100_506_506_192_249_32e-11;
+const PIO2_LO: Real = Real::from_bits(0x3DD0_B461_1A62_6331);
 /// 1.5 · 2^52: adding and subtracting it rounds to the nearest integer (|y| < 2^51).
 const ROUND: Real = 6_755_399_441_055_744.0;
 
 /// `(sin x, cos x)`. Hot path: no allocation, no call.
 #[inline]
 pub(crate) fn sin_cos(x: Real) -> (Real, Real) {
-    if !(x.abs() < 1.0e5) {
+    if x.is_nan() || x.abs() >= 1.0e5 {
         return x.sin_cos();
     }
     let k = (x * TWO_OVER_PI + ROUND) - ROUND;
