@@ -79,7 +79,7 @@ pub(crate) fn joint_transform(b: &Body, q: Real) -> Transform {
 }
 
 /// Updates `li_mi` of body `i` from `q_i` only (not its base placement `o_mi`): enough for
-/// the algorithms that work in the body frames (CRBA, ABA).
+/// the algorithms that work in the body frames only (ABA).
 #[inline]
 pub(crate) fn update_joint_transform(model: &Model, data: &mut Data, i: usize, qi: Real) {
     data.li_mi[i] = joint_transform(&model.bodies[i], qi);
