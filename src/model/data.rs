@@ -28,9 +28,9 @@ pub struct Data {
     pub(crate) f: Vec<Force>,
     /// Gravity-only body forces (local), used by `compute_all_terms`.
     pub(crate) f_g: Vec<Force>,
-    /// Composite rigid-body inertias (base frame).
+    /// Composite rigid-body inertias (CRBA, trees), body `i`'s own frame.
     pub(crate) ycrb: Vec<Inertia>,
-    /// Joint motion subspaces in the base frame (CRBA).
+    /// Joint unit motions `S_i` in the base frame (CRBA).
     pub(crate) s_world: Vec<Motion>,
     /// Articulated inertias (local).
     pub(crate) ia: Vec<ArticulatedInertia>,
