@@ -7,7 +7,9 @@
 //! to zero (`v + a|a|/(2J) > v_max`), the jerk stays at `-J` until the acceleration reaches
 //! `a_min` and the acceleration stays there, until the velocity is back at `v_max` with a
 //! non-positive acceleration (and never so long that `v - a²/(2J)` falls below `v_min`);
-//! mirrored for `v_min`. Velocity interface: only (1).
+//! mirrored for `v_min`. A velocity above `v_max` whose rest velocity `v − a²/(2J)` is already
+//! below `v_min` must dip below `v_min` whatever the jerk: it gets the mirrored brake (`+J` until
+//! the velocity is back up at `v_min`), as the peer does. Velocity interface: only (1).
 
 use super::input::Limits;
 use crate::Real;
@@ -85,7 +87,10 @@ pub(crate) fn brake(v0: Real, a0: Real, lim: &Limits, position: bool) -> (Brake,
     }
     if position {
         let rest = v + a * a.abs() / (2.0 * jm);
-        if v > lim.v_max || rest > lim.v_max {
+        // A velocity above v_max whose rest velocity is already below v_min must dip below
+        // v_min whatever the jerk: that is the mirrored brake (back up to v_min), not the
+        // brake towards v_max (brake 15893 of the 400 000-case run took 7 % longer).
+        if rest > lim.v_max || (v > lim.v_max && rest >= lim.v_min) {
             velocity_brake(
                 &mut b, 1.0, &mut v, &mut a, lim.v_max, lim.v_min, lim.a_min, jm,
             );
@@ -115,6 +120,24 @@ mod tests {
         (-1.0 - 1e-12..=1.0 + 1e-12).contains(&v)
             && a.abs() <= 1.0 + 1e-12
             && rest.abs() <= 1.0 + 1e-12
+    }
+
+    /// Regression (brake case 15893 of the 400 000-case run): above `v_max` and decelerating
+    /// so hard that the velocity must dip below `v_min`; the brake is the mirrored one (`+J`
+    /// until the velocity is back at `v_min`), not the brake towards `v_max` (none).
+    #[test]
+    fn above_v_max_dipping_below_v_min() {
+        let lim = Limits {
+            a_max: 3.0,
+            a_min: -3.0,
+            ..LIM
+        };
+        let (b, v, a) = brake(1.2, -2.9, &lim, true);
+        assert_eq!(b.count, 1);
+        assert!(b.seg[0].0 > 0.0);
+        assert!((v - lim.v_min).abs() < 1e-12 && a > 0.0, "{v} {a}");
+        let rest = v + a * a.abs() / (2.0 * lim.j_max);
+        assert!(rest <= lim.v_max + 1e-12, "{rest}");
     }
 
     #[test]
