@@ -7,7 +7,7 @@
 //! 20 s (a few %, counted) are sampled at 20 000 uniform points plus every switching time.
 //!
 //! Case counts: `OTG_SERVO_OTG_<FAMILY>_CASES`, or all scaled by `OTG_SERVO_OTG_CASES` (the
-//! total; default 200 000). One reported case re-runs alone with `OTG_SERVO_OTG_CASE=<index>`.
+//! total; default 220 000). One reported case re-runs alone with `OTG_SERVO_OTG_CASE=<index>`.
 //! `cargo test --profile test-opt --test otg_families -- --nocapture` prints one table row per
 //! family.
 
@@ -28,6 +28,8 @@ const REL: f64 = 1e-9;
 struct Tally {
     cases: usize,
     failures: usize,
+    /// Cycles of the tracking families whose status was a fallback (each also a failure).
+    fallbacks: usize,
     ruckig_errors: usize,
     ruckig_jerk_violations: usize,
     shorter: usize,
@@ -57,6 +59,14 @@ impl Tally {
             self.closed_loops,
             self.coarse
         );
+        if self.fallbacks > 0 {
+            println!(
+                "  {name}: {} fallback cycles of {} ({:.3} %)",
+                self.fallbacks,
+                self.cases,
+                100.0 * self.fallbacks as f64 / self.cases as f64
+            );
+        }
         for m in &self.messages {
             println!("  FAIL {m}");
         }
@@ -213,22 +223,53 @@ fn family_phase() {
 /// Cycles per tracking episode (before the final freeze).
 const EPISODE: usize = 1000;
 const TRACKING_SEED: u64 = 0x74ac_c1e5;
+const PAPER_SEED: u64 = 0x9a9e_2012;
+/// The supervisor's Cartesian limits B of `examples/scenarios/paper.toml`: v, a, j.
+const PAPER_LIMITS: (f64, f64, f64) = (1.0, 5.0, 50.0);
+
+/// Which tracking episodes to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Tracking {
+    /// Random limits, 1, 3, 6 or 7 DOF.
+    Random,
+    /// The paper scenario's 3-DOF supervisor limits and target behaviour.
+    Paper,
+}
 
 /// One tracking episode: the target moves, jumps, freezes and stops with jitter, retargeted
 /// every cycle, the state always being the previous output; then the target freezes and the
 /// OTG must reach it. Every cycle is a case: status Working/Finished and eqn (4) against the
 /// previous output; every 10th cycle the duration equals rsruckig's on the same input; from
 /// every 100th cycle on, the next recomputed trajectory passes the whole checker.
-fn episode<const N: usize>(index: u64, tally: &mut Tally) {
-    let mut rng = case_rng(TRACKING_SEED, index);
+fn episode<const N: usize>(setup: Tracking, index: u64, tally: &mut Tally) {
+    let seed = match setup {
+        Tracking::Random => TRACKING_SEED,
+        Tracking::Paper => PAPER_SEED,
+    };
+    let mut rng = case_rng(seed, index);
     let mut c = Case::<N>::default();
-    limits(&mut rng, &mut c);
-    for d in 0..N {
-        c.p0[d] = sym(&mut rng, c.vmax[d]);
+    match setup {
+        Tracking::Random => limits(&mut rng, &mut c),
+        Tracking::Paper => {
+            c.vmax = [PAPER_LIMITS.0; N];
+            c.amax = [PAPER_LIMITS.1; N];
+            c.jmax = [PAPER_LIMITS.2; N];
+        }
     }
-    let mut base: [f64; N] = std::array::from_fn(|d| sym(&mut rng, 2.0 * c.vmax[d]));
+    // Half-range of the target positions around the origin (the paper's workspace is ~1 m).
+    let range = |vmax: f64| match setup {
+        Tracking::Random => 2.0 * vmax,
+        Tracking::Paper => 0.5,
+    };
+    for d in 0..N {
+        c.p0[d] = sym(&mut rng, 0.5 * range(c.vmax[d]));
+    }
+    let mut base: [f64; N] = std::array::from_fn(|d| sym(&mut rng, range(c.vmax[d])));
     let mut speed = [0.0; N];
     let mut noise = 1e-3;
+    // Paper setup: cycles between two camera frames (the target is held in between, as the
+    // supervisor does between measurements at 60 Hz), 1 = a new jittered target every cycle.
+    let mut hold = 1usize;
     let mut phase_left = 0usize;
     let mut check_next = false;
     let mut ours = OurGenerator::<N>::new(CYCLE);
@@ -244,14 +285,21 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
     for k in 0..EPISODE {
         if phase_left == 0 {
             phase_left = rng.random_range(50..300);
+            if setup == Tracking::Paper {
+                hold = if rng.random_bool(0.5) { 1 } else { 17 };
+            }
             match rng.random_range(0..4) {
                 0 => {
                     // The object jumps (vision outlier or re-detection).
-                    base = std::array::from_fn(|d| sym(&mut rng, 2.0 * c.vmax[d]));
+                    base = std::array::from_fn(|d| sym(&mut rng, range(c.vmax[d])));
                     noise = logu(&mut rng, 1e-6, 1e-2);
                 }
                 1 => {
-                    speed = std::array::from_fn(|d| sym(&mut rng, 0.5 * c.vmax[d]));
+                    let top = match setup {
+                        Tracking::Random => 0.5,
+                        Tracking::Paper => 0.95,
+                    };
+                    speed = std::array::from_fn(|d| sym(&mut rng, top * c.vmax[d]));
                     noise = logu(&mut rng, 1e-6, 1e-2);
                 }
                 2 => {
@@ -268,17 +316,35 @@ fn episode<const N: usize>(index: u64, tally: &mut Tally) {
         phase_left -= 1;
         for d in 0..N {
             base[d] += speed[d] * CYCLE;
-            c.pf[d] = base[d] + sym(&mut rng, noise * c.vmax[d]);
-            c.vf[d] = speed[d];
+        }
+        if k.is_multiple_of(hold) {
+            for d in 0..N {
+                c.pf[d] = base[d] + sym(&mut rng, noise * c.vmax[d]);
+                c.vf[d] = match setup {
+                    Tracking::Random => speed[d],
+                    // A finite-difference velocity estimate: jittered, kept inside the limits.
+                    Tracking::Paper => (speed[d] + sym(&mut rng, 10.0 * noise * c.vmax[d]))
+                        .clamp(-0.95 * c.vmax[d], 0.95 * c.vmax[d]),
+                };
+            }
+        } else {
+            // Between two frames the supervisor predicts the last measurement forward.
+            for d in 0..N {
+                c.pf[d] += c.vf[d] * CYCLE;
+            }
         }
         ours.set_target(&c.pf, &c.vf, &c.af);
         let out = ours.update();
         tally.cases += 1;
-        if !matches!(
-            out.status,
-            common::checker::Status::Working | common::checker::Status::Finished
-        ) {
-            return tally.fail(label(k, format!("status {:?}", out.status), &c));
+        match &out.status {
+            common::checker::Status::Working | common::checker::Status::Finished => {}
+            // A fallback is a failure, but its output is still continuous and within the
+            // limits (checked below), so the episode goes on: every fallback cycle is counted.
+            common::checker::Status::Fallback(_) => {
+                tally.fallbacks += 1;
+                tally.fail(label(k, format!("status {:?}", out.status), &c));
+            }
+            s => return tally.fail(label(k, format!("status {s:?}"), &c)),
         }
         if let Err(e) = check_cycle(&c, &c.a0, &out, CYCLE, &all) {
             return tally.fail(label(k, e, &c));
@@ -357,8 +423,29 @@ fn family_tracking() {
             continue;
         }
         let dofs = [1, 3, 6, 7][index as usize % 4];
-        with_dofs!(dofs, episode(index, &mut tally));
+        with_dofs!(dofs, episode(Tracking::Random, index, &mut tally));
     }
     header();
     tally.report("tracking", start.elapsed().as_secs_f64());
+}
+
+/// The paper scenario's retargeting (reproducer of its `Fallback(Unsynchronized)` cycles): the
+/// supervisor's 3-DOF Cartesian limits of `examples/scenarios/paper.toml` (1 m/s, 5 m/s²,
+/// 50 m/s³), targets within ±0.5 m that move, jump, freeze and stop with jitter, either a new
+/// jittered target every cycle or one held for 17 cycles (a camera frame at 60 Hz), the target
+/// velocity a jittered estimate; the state is always the previous output. Same checks as
+/// [`family_tracking`]; every cycle counts as a case.
+#[test]
+fn family_tracking_paper() {
+    let n = case_count("tracking_paper", 20_000).div_ceil(EPISODE) as u64;
+    let start = std::time::Instant::now();
+    let mut tally = Tally::default();
+    for index in 0..n {
+        if only_case().is_some_and(|c| c != index) {
+            continue;
+        }
+        episode::<3>(Tracking::Paper, index, &mut tally);
+    }
+    header();
+    tally.report("tracking_paper", start.elapsed().as_secs_f64());
 }

@@ -5,7 +5,7 @@ use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
 use super::step1::{Candidate, PositionProblem, Step1, end_tolerances, step1};
-use super::step2::step2;
+use super::step2::{missed_root, step2};
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
 use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
@@ -38,6 +38,9 @@ struct DofPlan {
     brake: Real,
     t_min: Real,
     sync: bool,
+    /// A zero-cruise profile step 1 missed (the end of a blocked interval), found when step 2
+    /// failed at a synchronized duration inside that interval.
+    missed: Option<Candidate>,
 }
 
 /// Appends half 1, the cruise and half 2 (reversed) of a family candidate.
@@ -145,7 +148,13 @@ fn build_dof<const N: usize>(
         let c = if own {
             s1.candidates[s1.best]
         } else {
-            step2(&pb, &s1, t_i - d.brake)?
+            let t = t_i - d.brake;
+            match step2(&pb, &s1, t) {
+                Some(c) => c,
+                None => d
+                    .missed
+                    .filter(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))?,
+            }
         };
         push_candidate(&mut prof, &pb, &c);
         if !valid(&mut prof, &lim, pf, vf, af) || !lasts(&prof, t_i, own) {
@@ -242,7 +251,7 @@ pub(crate) fn calculate<const N: usize>(
     let mut synced = false;
     let mut out = [Profile::default(); N];
     for _ in 0..=N * super::step1::MAX_CANDIDATES {
-        let mut all = true;
+        let mut failed = None;
         for i in 0..N {
             if !inp.enabled[i] || !plans[i].sync {
                 continue;
@@ -250,16 +259,27 @@ pub(crate) fn calculate<const N: usize>(
             match build_dof(inp, i, &plans[i], t_sync) {
                 Some(p) => out[i] = p,
                 None => {
-                    all = false;
+                    failed = Some(i);
                     break;
                 }
             }
         }
-        if all {
+        let Some(i) = failed else {
             synced = true;
             break;
+        };
+        let mut next = next_candidate(&plans, t_sync);
+        // No profile of this duration: it may lie in a blocked interval of DOF i that step 1
+        // missed; the missed interval's end is then a candidate too.
+        let d = &mut plans[i];
+        if let Some(pb) = d.problem
+            && let Some(c) = missed_root(&pb, t_sync - d.brake)
+        {
+            d.missed = Some(c);
+            let t = c.duration + d.brake;
+            next = Some(next.map_or(t, |n| n.min(t)));
         }
-        match next_candidate(&plans, t_sync) {
+        match next {
             Some(t) => t_sync = t,
             None => break,
         }

@@ -8,7 +8,7 @@
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
 use super::roots::brent;
-use super::step1::{Candidate, Family, PositionProblem, Step1, check};
+use super::step1::{Candidate, Family, PositionProblem, Step1, check, golden_min};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -169,6 +169,80 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
         return best;
     }
     turn_step2(pb, t).or_else(|| alternating_step2(pb, t))
+}
+
+/// Samples per smooth piece of `D(vp)` in [`missed_root`].
+const DENSE_SAMPLES: usize = 32;
+
+/// The shortest zero-cruise profile of the peak family longer than `after`, searched on a grid
+/// 8× denser than step 1's (plus a bounded golden section at every local minimum of `|D − Δp|`
+/// between samples of one sign). Called only when step 2 found no profile of the synchronized
+/// duration `after`: that duration then usually lies inside a blocked interval whose pair of
+/// step-1 roots (a narrow bump of `D(vp) − Δp` between two of step 1's samples) step 1 missed,
+/// and the upper root found here is where the blocked interval ends. Bounded: at most
+/// `7 · (DENSE_SAMPLES + 1)` evaluations plus the fixed iterations of the golden sections and
+/// Brent (paper scenario, `t = 6.132 s`: a bump of height 2e-4 m between roots 0.0037 and
+/// 0.032 m/s; high-limits case 19352: between −140 and 1310).
+pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate> {
+    let g = |x: Real| pb.eval(x).0 - pb.dp;
+    let mut bps = [0.0; 8];
+    let nb = pb.breakpoints(&mut bps);
+    let mut best: Option<Candidate> = None;
+    let mut consider = |x: Real| {
+        let (_, tt) = pb.eval(x);
+        if !(tt > after + 1e-12 * (1.0 + after)) || best.is_some_and(|b| b.duration <= tt) {
+            return;
+        }
+        let c = Candidate {
+            family: Family::Peak,
+            vp: x,
+            tc: 0.0,
+            duration: tt,
+        };
+        if check(pb, &c) {
+            best = Some(c);
+        }
+    };
+    let (mut xa, mut ga) = (bps[0], g(bps[0]));
+    let mut prev: Option<(Real, Real)> = None;
+    if ga == 0.0 {
+        consider(xa);
+    }
+    for k in 0..nb.saturating_sub(1) {
+        let (lo, hi) = (bps[k], bps[k + 1]);
+        for i in 1..=DENSE_SAMPLES {
+            let xb = if i == DENSE_SAMPLES {
+                hi
+            } else {
+                lo + (hi - lo) * (i as Real) / (DENSE_SAMPLES as Real)
+            };
+            let gb = g(xb);
+            if gb == 0.0 {
+                consider(xb);
+            } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                consider(brent(g, xa, xb, ga, gb));
+            } else if let Some((xp, gp)) = prev
+                && ga != 0.0
+                && (gp > 0.0) == (ga > 0.0)
+                && (gb > 0.0) == (ga > 0.0)
+                && ga.abs() < gp.abs()
+                && ga.abs() <= gb.abs()
+            {
+                // A local minimum of |g| at `xa`: g may cross zero twice around it.
+                let sg = ga.signum();
+                let (xm, gm) = golden_min(|x| sg * g(x), xp, xb);
+                if gm < 0.0 {
+                    let gm = sg * gm;
+                    consider(brent(g, xp, xm, gp, gm));
+                    consider(brent(g, xm, xb, gm, gb));
+                }
+            }
+            prev = Some((xa, ga));
+            xa = xb;
+            ga = gb;
+        }
+    }
+    best
 }
 
 /// Grid points of the first segment's duration in [`alternating_step2`].

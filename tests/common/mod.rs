@@ -21,7 +21,7 @@ use rand_chacha::ChaCha8Rng;
 pub const CYCLE: f64 = 0.001;
 
 /// Number of cases to run: `OTG_SERVO_OTG_<NAME>_CASES` if set, else the default scaled by
-/// `OTG_SERVO_OTG_CASES` (the total the defaults add up to, 200 000 by default).
+/// `OTG_SERVO_OTG_CASES` (the total the defaults add up to, 220 000 by default).
 pub fn case_count(name: &str, default: usize) -> usize {
     let key = format!("OTG_SERVO_OTG_{}_CASES", name.to_uppercase());
     if let Some(n) = std::env::var(&key).ok().and_then(|s| s.parse().ok()) {
@@ -37,7 +37,7 @@ pub fn case_count(name: &str, default: usize) -> usize {
 }
 
 /// What the per-family defaults of `tests/otg_families.rs` add up to.
-pub const DEFAULT_TOTAL: usize = 200_000;
+pub const DEFAULT_TOTAL: usize = 220_000;
 
 /// Only this case index, when `OTG_SERVO_OTG_CASE` is set (to re-run one reported failure).
 pub fn only_case() -> Option<u64> {

@@ -1,0 +1,88 @@
+//! Regression cases named after the bug they pinned, each run through the whole checker of
+//! `tests/common/checker.rs` (status Working, eqn (4), final state) and compared with rsruckig
+//! (our duration equal to its duration to 1e-9 relative, or shorter, where it succeeds).
+//!
+//! - `tests/fixtures/otg_paper_fallbacks.jsonl`: the 24 OTG inputs of the paper scenario
+//!   (`examples/scenarios/paper.toml`, 25 000 cycles) that ended in `Fallback(Unsynchronized)`
+//!   (captured by `tests/otg_paper_capture.rs`): step 1 missed a pair of roots of one DOF, so
+//!   the synchronized duration fell inside that DOF's unknown blocked interval.
+//! - brake case 15893 and high-limits case 19352 of the 400 000-case families run.
+
+mod common;
+
+use common::CYCLE;
+use common::case::Case;
+use common::checker::{Generator, Sampled, check_trajectory};
+use common::ours::OurGenerator;
+use common::ruckig::RuckigGenerator;
+
+fn array<const N: usize>(v: &serde_json::Value, key: &str) -> [f64; N] {
+    let a = v[key].as_array();
+    std::array::from_fn(|i| {
+        a.and_then(|a| a.get(i))
+            .and_then(serde_json::Value::as_f64)
+            .unwrap_or(0.0)
+    })
+}
+
+fn case<const N: usize>(v: &serde_json::Value) -> Case<N> {
+    Case {
+        p0: array(v, "current_position"),
+        v0: array(v, "current_velocity"),
+        a0: array(v, "current_acceleration"),
+        pf: array(v, "target_position"),
+        vf: array(v, "target_velocity"),
+        af: array(v, "target_acceleration"),
+        vmax: array(v, "max_velocity"),
+        amax: array(v, "max_acceleration"),
+        jmax: array(v, "max_jerk"),
+        ..Case::default()
+    }
+}
+
+/// Checks one case; `Err` with the reason.
+fn check<const N: usize>(c: &Case<N>) -> Result<(), String> {
+    let traj = OurGenerator::<N>::new(CYCLE).calculate(c)?;
+    let stats = check_trajectory(c, &traj, CYCLE)?;
+    if let Ok(rt) = RuckigGenerator::<N>::new(CYCLE).calculate(c) {
+        let theirs = rt.duration();
+        if stats.duration > theirs * (1.0 + 1e-9) + 1e-15 {
+            return Err(format!(
+                "duration {} longer than rsruckig's {theirs}",
+                stats.duration
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn paper_scenario_fallback_inputs() {
+    let text = include_str!("fixtures/otg_paper_fallbacks.jsonl");
+    let mut n = 0;
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("fixture line");
+        n += 1;
+        if let Err(e) = check::<3>(&case(&v)) {
+            panic!("{}: {e}\n    input: {line}", v["id"]);
+        }
+    }
+    assert_eq!(n, 24);
+}
+
+/// v above v_max with a rest velocity already below v_min: the mirrored brake (was 7 %
+/// longer than rsruckig: 3.1465 s vs 2.9438 s).
+#[test]
+fn brake_15893_above_v_max_dipping_below_v_min() {
+    let v = serde_json::json!({"current_acceleration":[1.825619203190033,-9.57444545107107,0.4671647551177574],"current_position":[-0.6022054976093858,1.466245504183835,1.794052373061842],"current_velocity":[-0.020357886927245123,4.043946258752432,7.331782070291457],"max_acceleration":[2.330069378112899,12.996534670867543,5.369866710057244],"max_jerk":[2.937045604796108,6.831339815311242,91.71525085650713],"max_velocity":[0.4209769949150247,2.181447238540587,3.769363361923884],"target_acceleration":[0.0,0.0,0.0],"target_position":[-0.7358685662153217,-1.2852964951420827,6.3807497043818255],"target_velocity":[-0.30610708347457827,0.0,0.0]});
+    check::<3>(&case(&v)).unwrap();
+}
+
+/// Step 1 missed DOF 0's roots at vp ≈ −140 and 1310 (T ≈ 3.65 and 2.47 s); the synchronized
+/// duration 3.341 s (DOF 2's minimum) lay inside that blocked interval: was
+/// `Fallback(Unsynchronized)` (rsruckig errs on this input).
+#[test]
+fn high_19352_missed_blocked_interval() {
+    let v = serde_json::json!({"current_acceleration":[1448.133821118949,0.0,0.0,0.0],"current_position":[-14462.409299274535,-5359.559223061458,714108.981645169,-829.4010738533673],"current_velocity":[3288.5555828509723,-1275.4923642671997,-76655.31929357625,0.0],"max_acceleration":[10378.40368971067,49175.28986116351,910559.8825500305,673.6979233163055],"max_jerk":[5189.201844855335,205163.5819992708,708250.631020092,5856.417253912555],"max_velocity":[10378.40368971067,6335.48951369293,585329.0229444245,1347.395846632611],"target_acceleration":[-3134.7343083502747,0.0,0.0,0.0],"target_position":[-9341.363759183818,8172.643695172783,-238125.45478983788,-854.7816106929075],"target_velocity":[468.8016398206237,0.0,0.0,-756.8649080188766]});
+    check::<4>(&case(&v)).unwrap();
+}
