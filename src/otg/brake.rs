@@ -132,7 +132,7 @@ mod tests {
             a_min: -3.0,
             ..LIM
         };
-        let (b, v, a) = brake(1.2, -2.9, &lim, true);
+        let (b, v, a) = brake(1.2, -2.5, &lim, true);
         assert_eq!(b.count, 1);
         assert!(b.seg[0].0 > 0.0);
         assert!((v - lim.v_min).abs() < 1e-12 && a > 0.0, "{v} {a}");
