@@ -190,7 +190,10 @@ pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate
     let mut best: Option<Candidate> = None;
     let mut consider = |x: Real| {
         let (_, tt) = pb.eval(x);
-        if !(tt > after + 1e-12 * (1.0 + after)) || best.is_some_and(|b| b.duration <= tt) {
+        if tt.is_nan()
+            || tt <= after + 1e-12 * (1.0 + after)
+            || best.is_some_and(|b| b.duration <= tt)
+        {
             return;
         }
         let c = Candidate {
