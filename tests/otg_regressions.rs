@@ -4,8 +4,9 @@
 //!
 //! - `tests/fixtures/otg_paper_fallbacks.jsonl`: the 24 OTG inputs of the paper scenario
 //!   (`examples/scenarios/paper.toml`, 25 000 cycles) that ended in `Fallback(Unsynchronized)`
-//!   (captured by `tests/otg_paper_capture.rs`): step 1 missed a pair of roots of one DOF, so
-//!   the synchronized duration fell inside that DOF's unknown blocked interval.
+//!   (captured by `tests/otg_paper_capture.rs`), and the 2 of a second capture after the first
+//!   fix: step 1 missed a pair of roots of one DOF, so the synchronized duration fell inside
+//!   that DOF's unknown blocked interval.
 //! - brake case 15893 and high-limits case 19352 of the 400 000-case families run.
 
 mod common;
@@ -67,7 +68,7 @@ fn paper_scenario_fallback_inputs() {
             panic!("{}: {e}\n    input: {line}", v["id"]);
         }
     }
-    assert_eq!(n, 24);
+    assert_eq!(n, 26);
 }
 
 /// v above v_max with a rest velocity already below v_min: the mirrored brake (was 7 %

@@ -171,18 +171,21 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     turn_step2(pb, t).or_else(|| alternating_step2(pb, t))
 }
 
-/// Samples per smooth piece of `D(vp)` in [`missed_root`].
+/// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
 const DENSE_SAMPLES: usize = 32;
+/// Extra samples of [`missed_root`] next to both ends of every piece (fractions of its width).
+const EDGE_FRACTIONS: [Real; 4] = [1.0 / 4096.0, 1.0 / 1024.0, 1.0 / 256.0, 1.0 / 64.0];
 
 /// The shortest zero-cruise profile of the peak family longer than `after`, searched on a grid
-/// 8× denser than step 1's (plus a bounded golden section at every local minimum of `|D − Δp|`
-/// between samples of one sign). Called only when step 2 found no profile of the synchronized
+/// 8× denser than step 1's, refined geometrically towards every breakpoint (plus a bounded
+/// golden section at every local minimum of `|D − Δp|` between samples of one sign). Called only when step 2 found no profile of the synchronized
 /// duration `after`: that duration then usually lies inside a blocked interval whose pair of
 /// step-1 roots (a narrow bump of `D(vp) − Δp` between two of step 1's samples) step 1 missed,
 /// and the upper root found here is where the blocked interval ends. Bounded: at most
-/// `7 · (DENSE_SAMPLES + 1)` evaluations plus the fixed iterations of the golden sections and
+/// `7 · (DENSE_SAMPLES + 8)` evaluations plus the fixed iterations of the golden sections and
 /// Brent (paper scenario, `t = 6.132 s`: a bump of height 2e-4 m between roots 0.0037 and
-/// 0.032 m/s; high-limits case 19352: between −140 and 1310).
+/// 0.032 m/s; `t = 18.128 s`: a dip between −0.0072 and 0.0014 m/s next to the kink at
+/// −0.0081; high-limits case 19352: between −140 and 1310).
 pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate> {
     let g = |x: Real| pb.eval(x).0 - pb.dp;
     let mut bps = [0.0; 8];
@@ -213,12 +216,19 @@ pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate
     }
     for k in 0..nb.saturating_sub(1) {
         let (lo, hi) = (bps[k], bps[k + 1]);
-        for i in 1..=DENSE_SAMPLES {
-            let xb = if i == DENSE_SAMPLES {
-                hi
+        let n_edge = EDGE_FRACTIONS.len();
+        for i in 0..DENSE_SAMPLES + 2 * n_edge {
+            // Geometric towards both breakpoints (dips next to a kink of D), uniform between.
+            let fr = if i < n_edge {
+                EDGE_FRACTIONS[i]
+            } else if i < n_edge + DENSE_SAMPLES - 1 {
+                ((i - n_edge + 1) as Real) / (DENSE_SAMPLES as Real)
+            } else if i < DENSE_SAMPLES + 2 * n_edge - 1 {
+                1.0 - EDGE_FRACTIONS[DENSE_SAMPLES + 2 * n_edge - 2 - i]
             } else {
-                lo + (hi - lo) * (i as Real) / (DENSE_SAMPLES as Real)
+                1.0
             };
+            let xb = if fr == 1.0 { hi } else { lo + (hi - lo) * fr };
             let gb = g(xb);
             if gb == 0.0 {
                 consider(xb);
