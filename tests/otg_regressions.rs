@@ -7,7 +7,8 @@
 //!   (captured by `tests/otg_paper_capture.rs`), and the 2 of a second capture after the first
 //!   fix: step 1 missed a pair of roots of one DOF, so the synchronized duration fell inside
 //!   that DOF's unknown blocked interval.
-//! - brake case 15893 and high-limits case 19352 of the 400 000-case families run.
+//! - brake case 15893 and high-limits case 19352 of the 400 000-case families run, and
+//!   tracking_paper episode 393 of a 2 000 000-cycle run.
 
 mod common;
 
@@ -86,4 +87,14 @@ fn brake_15893_above_v_max_dipping_below_v_min() {
 fn high_19352_missed_blocked_interval() {
     let v = serde_json::json!({"current_acceleration":[1448.133821118949,0.0,0.0,0.0],"current_position":[-14462.409299274535,-5359.559223061458,714108.981645169,-829.4010738533673],"current_velocity":[3288.5555828509723,-1275.4923642671997,-76655.31929357625,0.0],"max_acceleration":[10378.40368971067,49175.28986116351,910559.8825500305,673.6979233163055],"max_jerk":[5189.201844855335,205163.5819992708,708250.631020092,5856.417253912555],"max_velocity":[10378.40368971067,6335.48951369293,585329.0229444245,1347.395846632611],"target_acceleration":[-3134.7343083502747,0.0,0.0,0.0],"target_position":[-9341.363759183818,8172.643695172783,-238125.45478983788,-854.7816106929075],"target_velocity":[468.8016398206237,0.0,0.0,-756.8649080188766]});
     check::<4>(&case(&v)).unwrap();
+}
+
+/// tracking_paper episode 393, cycle 670 (2 000 000-cycle run): rsruckig's synchronized
+/// duration is only 0.26 ms above DOF 2's minimum, where only a narrow range of turning
+/// accelerations is feasible for the tail family; step 2's uniform grid missed it and the
+/// duration was 27 % longer (0.2340 s vs 0.1846 s).
+#[test]
+fn tracking_paper_393_narrow_turn_range() {
+    let v: serde_json::Value = serde_json::from_str(r#"{"control_interface":"position","current_acceleration":[-5.0,-2.438515523123886,3.104683456485658],"current_position":[0.23756262214680873,0.4373828073344787,-0.29878163993766804],"current_velocity":[0.6728151626634853,0.6072031364436183,-0.5406460040035825],"max_acceleration":[5.0,5.0,5.0],"max_jerk":[50.0,50.0,50.0],"max_velocity":[1.0,1.0,1.0],"synchronization":"time","target_acceleration":[0.0,0.0,0.0],"target_position":[0.2849139791218507,0.48361373747669856,-0.3418469747768223],"target_velocity":[4.926112685119462e-9,4.781607344851635e-10,3.7517752373636046e-11]}"#).expect("input");
+    check::<3>(&case(&v)).unwrap();
 }

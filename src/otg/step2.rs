@@ -168,7 +168,7 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     if best.is_some() {
         return best;
     }
-    turn_step2(pb, t).or_else(|| alternating_step2(pb, t))
+    turn_step2(pb, &best_c, t).or_else(|| alternating_step2(pb, t))
 }
 
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
@@ -349,7 +349,19 @@ const TURN_SAMPLES: usize = 8;
 /// Step 2 in the head / tail families (for DOFs whose profiles turn their acceleration
 /// without passing through zero): for every turning acceleration `a1` the plateau time at
 /// `a1` is solved from the duration, and `a1` from the displacement (nested bounded Brent).
-fn turn_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
+fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candidate> {
+    // The accelerations at the segment ends of the time-optimal profile: for a duration just
+    // above the minimal one only turning accelerations near those are feasible, a narrow
+    // range the uniform grid can miss (tracking_paper episode 393, cycle 670).
+    let mut seeds = [Real::NAN; 8];
+    {
+        let (seg, n) = pb.segments(best);
+        let mut a = pb.a0;
+        for k in 0..n {
+            a += seg[k].0 * seg[k].1;
+            seeds[k] = a;
+        }
+    }
     for tail in [false, true] {
         let q = if tail { pb.reversed() } else { *pb };
         let l = q.lim;
@@ -376,9 +388,24 @@ fn turn_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                 Some(brent(h, 0.0, top, h0, ht))
             };
             let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
-            let mut prev: Option<(Real, Real)> = None;
+            // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
+            let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
+            let mut nx = 0;
             for k in 0..=TURN_SAMPLES {
-                let xb = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                nx += 1;
+            }
+            for &a in &seeds {
+                let a = if tail { -a } else { a };
+                if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
+                    xs[nx] = a;
+                    nx += 1;
+                }
+            }
+            let xs = &mut xs[..nx];
+            xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
+            let mut prev: Option<(Real, Real)> = None;
+            for &xb in xs.iter() {
                 let gb = g(xb);
                 let mut found = None;
                 if let Some((gv, tp)) = gb {
