@@ -8,7 +8,7 @@
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
 use super::roots::brent;
-use super::step1::{Candidate, Family, PositionProblem, Step1, check};
+use super::step1::{Candidate, Family, PositionProblem, Step1, check, golden_min};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -168,7 +168,94 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     if best.is_some() {
         return best;
     }
-    turn_step2(pb, t).or_else(|| alternating_step2(pb, t))
+    turn_step2(pb, &best_c, t).or_else(|| alternating_step2(pb, t))
+}
+
+/// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
+const DENSE_SAMPLES: usize = 32;
+/// Extra samples of [`missed_root`] next to both ends of every piece (fractions of its width).
+const EDGE_FRACTIONS: [Real; 4] = [1.0 / 4096.0, 1.0 / 1024.0, 1.0 / 256.0, 1.0 / 64.0];
+
+/// The shortest zero-cruise profile of the peak family longer than `after`, searched on a grid
+/// 8× denser than step 1's, refined geometrically towards every breakpoint (plus a bounded
+/// golden section at every local minimum of `|D − Δp|` between samples of one sign). Called only when step 2 found no profile of the synchronized
+/// duration `after`: that duration then usually lies inside a blocked interval whose pair of
+/// step-1 roots (a narrow bump of `D(vp) − Δp` between two of step 1's samples) step 1 missed,
+/// and the upper root found here is where the blocked interval ends. Bounded: at most
+/// `7 · (DENSE_SAMPLES + 8)` evaluations plus the fixed iterations of the golden sections and
+/// Brent (paper scenario, `t = 6.132 s`: a bump of height 2e-4 m between roots 0.0037 and
+/// 0.032 m/s; `t = 18.128 s`: a dip between −0.0072 and 0.0014 m/s next to the kink at
+/// −0.0081; high-limits case 19352: between −140 and 1310).
+pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate> {
+    let g = |x: Real| pb.eval(x).0 - pb.dp;
+    let mut bps = [0.0; 8];
+    let nb = pb.breakpoints(&mut bps);
+    let mut best: Option<Candidate> = None;
+    let mut consider = |x: Real| {
+        let (_, tt) = pb.eval(x);
+        if tt.is_nan()
+            || tt <= after + 1e-12 * (1.0 + after)
+            || best.is_some_and(|b| b.duration <= tt)
+        {
+            return;
+        }
+        let c = Candidate {
+            family: Family::Peak,
+            vp: x,
+            tc: 0.0,
+            duration: tt,
+        };
+        if check(pb, &c) {
+            best = Some(c);
+        }
+    };
+    let (mut xa, mut ga) = (bps[0], g(bps[0]));
+    let mut prev: Option<(Real, Real)> = None;
+    if ga == 0.0 {
+        consider(xa);
+    }
+    for k in 0..nb.saturating_sub(1) {
+        let (lo, hi) = (bps[k], bps[k + 1]);
+        let n_edge = EDGE_FRACTIONS.len();
+        for i in 0..DENSE_SAMPLES + 2 * n_edge {
+            // Geometric towards both breakpoints (dips next to a kink of D), uniform between.
+            let fr = if i < n_edge {
+                EDGE_FRACTIONS[i]
+            } else if i < n_edge + DENSE_SAMPLES - 1 {
+                ((i - n_edge + 1) as Real) / (DENSE_SAMPLES as Real)
+            } else if i < DENSE_SAMPLES + 2 * n_edge - 1 {
+                1.0 - EDGE_FRACTIONS[DENSE_SAMPLES + 2 * n_edge - 2 - i]
+            } else {
+                1.0
+            };
+            let xb = if fr == 1.0 { hi } else { lo + (hi - lo) * fr };
+            let gb = g(xb);
+            if gb == 0.0 {
+                consider(xb);
+            } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                consider(brent(g, xa, xb, ga, gb));
+            } else if let Some((xp, gp)) = prev
+                && ga != 0.0
+                && (gp > 0.0) == (ga > 0.0)
+                && (gb > 0.0) == (ga > 0.0)
+                && ga.abs() < gp.abs()
+                && ga.abs() <= gb.abs()
+            {
+                // A local minimum of |g| at `xa`: g may cross zero twice around it.
+                let sg = ga.signum();
+                let (xm, gm) = golden_min(|x| sg * g(x), xp, xb);
+                if gm < 0.0 {
+                    let gm = sg * gm;
+                    consider(brent(g, xp, xm, gp, gm));
+                    consider(brent(g, xm, xb, gm, gb));
+                }
+            }
+            prev = Some((xa, ga));
+            xa = xb;
+            ga = gb;
+        }
+    }
+    best
 }
 
 /// Grid points of the first segment's duration in [`alternating_step2`].
@@ -262,7 +349,19 @@ const TURN_SAMPLES: usize = 8;
 /// Step 2 in the head / tail families (for DOFs whose profiles turn their acceleration
 /// without passing through zero): for every turning acceleration `a1` the plateau time at
 /// `a1` is solved from the duration, and `a1` from the displacement (nested bounded Brent).
-fn turn_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
+fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candidate> {
+    // The accelerations at the segment ends of the time-optimal profile: for a duration just
+    // above the minimal one only turning accelerations near those are feasible, a narrow
+    // range the uniform grid can miss (tracking_paper episode 393, cycle 670).
+    let mut seeds = [Real::NAN; 8];
+    {
+        let (seg, n) = pb.segments(best);
+        let mut a = pb.a0;
+        for k in 0..n {
+            a += seg[k].0 * seg[k].1;
+            seeds[k] = a;
+        }
+    }
     for tail in [false, true] {
         let q = if tail { pb.reversed() } else { *pb };
         let l = q.lim;
@@ -289,9 +388,24 @@ fn turn_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                 Some(brent(h, 0.0, top, h0, ht))
             };
             let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
-            let mut prev: Option<(Real, Real)> = None;
+            // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
+            let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
+            let mut nx = 0;
             for k in 0..=TURN_SAMPLES {
-                let xb = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                nx += 1;
+            }
+            for &a in &seeds {
+                let a = if tail { -a } else { a };
+                if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
+                    xs[nx] = a;
+                    nx += 1;
+                }
+            }
+            let xs = &mut xs[..nx];
+            xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
+            let mut prev: Option<(Real, Real)> = None;
+            for &xb in xs.iter() {
                 let gb = g(xb);
                 let mut found = None;
                 if let Some((gv, tp)) = gb {
