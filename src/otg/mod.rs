@@ -32,7 +32,8 @@
 //!   limits; the other candidates give the blocked duration intervals.
 //! - `step2`: a profile of a prescribed duration (cruise at a free velocity).
 //! - `velocity`: the velocity interface (steps 1 and 2).
-//! - `roots`: bounded Brent: every iteration count is fixed, so a worst-case time exists.
+//! - `roots`: bounded Brent and bracketed Newton: every iteration count is capped, so a
+//!   worst-case time exists.
 //! - `calculator`: synchronization (time, phase, time-if-necessary, none, minimum duration),
 //!   checks and the fallback ([`FallbackKind`]).
 //! - [`Trajectory`]: per-DOF profiles, sampling, extrema, switching times.
@@ -63,13 +64,16 @@
 //! which every synchronized DOF has a valid profile of exactly that duration.
 //!
 //! ## Known limits
-//! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau and
-//!   the snapped profiles, but not every profile shape of the peer's step 2 (e.g. two plateaus
-//!   below the limits around a turn): on ~0.05 % of multi-DOF inputs with a moving target the
-//!   synchronized duration is longer than the peer's, or a DOF falls back to
-//!   [`FallbackKind::Unsynchronized`].
-//! - Speed: the root finding samples each smooth piece of the displacement on a small fixed
-//!   grid; this is robust but about 2–3× slower than rsruckig's closed forms.
+//! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau, the
+//!   alternating family and the snapped profiles, but not every profile shape of the peer's
+//!   step 2. When step 2 finds no profile of the synchronized duration, a denser search of
+//!   that DOF (failure path only) looks for the end of a blocked interval step 1 missed and
+//!   offers it as a later synchronization candidate. Measured (README, OTG section): 0
+//!   failures in the 220 000 CI cases and in 1 000 368 cases; 2 in 2 000 000 (durations
+//!   longer than the peer's, no fallback); 0 fallback cycles in the paper scenario.
+//! - Speed: step 1 isolates the roots of the displacement exactly per smooth piece (its
+//!   stationary points come from a polynomial of degree ≤ 3), then one bounded Brent per
+//!   monotone part; the whole `update` is still about 2× slower than rsruckig's closed forms.
 
 // Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
 #![allow(clippy::needless_range_loop)]

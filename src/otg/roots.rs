@@ -202,6 +202,38 @@ fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
     x
 }
 
+/// Golden-section iterations of [`golden_min`] (the bracket shrinks to 0.618^60 ≈ 3e-13).
+const GOLDEN_ITERATIONS: usize = 60;
+
+/// A minimum `(x, f(x))` of `f` on `[a, b]` by a bounded golden section (exact for unimodal
+/// `f`; otherwise some local minimum); it stops early at the first negative value found, since
+/// its callers look for a sign change of `f`. Used on step 2's failure path only.
+pub(crate) fn golden_min(f: impl Fn(Real) -> Real, mut a: Real, mut b: Real) -> (Real, Real) {
+    const R: Real = 0.618_033_988_749_894_8;
+    let mut c = b - R * (b - a);
+    let mut d = a + R * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..GOLDEN_ITERATIONS {
+        if fc < 0.0 || fd < 0.0 {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - R * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + R * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc < fd { (c, fc) } else { (d, fd) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,7 +8,8 @@
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
 use super::roots::brent;
-use super::step1::{Candidate, Family, PositionProblem, Step1, check, golden_min};
+use super::roots::golden_min;
+use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
