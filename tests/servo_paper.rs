@@ -80,9 +80,10 @@ fn paper_scenario_summary_is_within_its_bounds() {
     assert_eq!(s.obstacle_contact_cycles, 0);
     assert_eq!(s.workspace_violations, 0);
     assert_eq!(s.tool_workspace_violations, 0);
-    // OTG step-2 fallbacks (unsynchronized profiles, within B): a known limit of the otg stage
-    // (measured 24 with the 6-DOF Cartesian OTG, 378 with the former position-only Otg<3>).
-    assert!(s.otg_failures <= 100, "{} OTG fallbacks", s.otg_failures);
+    // OTG fallbacks (e.g. unsynchronized profiles, within B): none since session 2's step-2
+    // fixes (24 before them with the 6-DOF Cartesian OTG, 378 with the former position-only
+    // Otg<3>; the inputs that fell back are pinned in tests/otg_regressions.rs).
+    assert_eq!(s.otg_failures, 0, "{} OTG fallbacks", s.otg_failures);
     assert_eq!(s.qp_fallbacks, 0);
     // 60 Hz for 25 s (the first frame teaches the colour model); 1.485 s covered ≈ 89 frames.
     assert!(s.vision_valid + s.vision_invalid >= 1495);
