@@ -19,16 +19,6 @@ use otg_servo::model::{
 };
 
 #[test]
-fn the_counter_sees_an_allocation() {
-    // The test below could not fail if the counter were blind.
-    let n = heap_operations(|| {
-        let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(16));
-        std::hint::black_box(v);
-    });
-    assert!(n >= 1);
-}
-
-#[test]
 fn no_algorithm_allocates() {
     for (name, model) in models() {
         let mut d = Data::new(&model);

@@ -15,15 +15,6 @@ use otg_servo::osc::{JointState, Osc, QpMethod, QpPath, Workspace};
 use otg_servo::otg::CartesianReference;
 use otg_servo::plant::ExactPlant;
 
-#[test]
-fn the_counter_sees_an_allocation() {
-    let n = heap_operations(|| {
-        let v: Vec<u8> = Vec::with_capacity(std::hint::black_box(16));
-        std::hint::black_box(v);
-    });
-    assert!(n >= 1);
-}
-
 fn constrained_setup() -> (Osc, ExactPlant, CartesianReference) {
     constrained_setup_with(QpMethod::ActiveSetThenClarabel)
 }

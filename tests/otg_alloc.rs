@@ -73,13 +73,3 @@ fn update_does_not_allocate() {
         }
     }
 }
-
-/// The counter itself works: it sees an allocation.
-#[test]
-fn the_counter_counts() {
-    let n = allocations(|| {
-        let v = std::hint::black_box(vec![1u8; 64]);
-        drop(v);
-    });
-    assert_eq!(n, 1);
-}

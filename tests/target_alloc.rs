@@ -13,12 +13,6 @@ use otg_servo::target::{MotionState, Supervisor, SupervisorConfig, adapt_target}
 use otg_servo::vision::TargetMeasurement;
 use target_common::{T, meas};
 
-#[test]
-fn the_counter_counts() {
-    let n = allocations(|| drop(std::hint::black_box(vec![1u8; 16])));
-    assert_eq!(n, 1);
-}
-
 /// A stream with every kind of fault, pre-built before counting.
 fn measurements() -> Vec<TargetMeasurement> {
     (0..600)

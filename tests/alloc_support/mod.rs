@@ -91,3 +91,15 @@ pub fn allocations<R>(f: impl FnOnce() -> R) -> usize {
 pub fn heap_operations<R>(f: impl FnOnce() -> R) -> usize {
     count(f).1.heap_operations()
 }
+
+/// The counter is not blind: every `*_alloc` test binary that uses this module runs this test,
+/// so its "no allocation" assertions could fail.
+#[test]
+fn the_counter_counts() {
+    let ((), c) = count(|| drop(std::hint::black_box(vec![1u8; 16])));
+    assert_eq!(c.allocations, 1);
+    assert_eq!(c.frees, 1);
+    assert_eq!(c.bytes, 16);
+    assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 64]))), 1);
+    assert!(heap_operations(|| drop(std::hint::black_box(Vec::<u8>::with_capacity(16)))) >= 1);
+}
