@@ -12,28 +12,17 @@ use otg_servo::model::{
     forward_kinematics_acceleration, frame_classical_acceleration, frame_jacobian, frame_placement,
     generalized_gravity, mass_matrix_factorize, nonlinear_effects, rnea,
 };
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+
+#[path = "../tests/model_support/mod.rs"]
+mod model_support;
 
 type State = (Vec<f64>, Vec<f64>, Vec<f64>);
 
+/// `n` seeded random states (the model tests' distribution).
 fn states(model: &Model, n: usize) -> Vec<State> {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut rng = model_support::rng(7);
     (0..n)
-        .map(|_| {
-            let q = model
-                .joint_limits()
-                .iter()
-                .map(|l| rng.random_range(l.lower.max(-3.0)..=l.upper.min(3.0)))
-                .collect();
-            let v = (0..model.nv())
-                .map(|_| rng.random_range(-2.0..2.0))
-                .collect();
-            let a = (0..model.nv())
-                .map(|_| rng.random_range(-5.0..5.0))
-                .collect();
-            (q, v, a)
-        })
+        .map(|_| model_support::random_state(model, &mut rng))
         .collect()
 }
 

@@ -9,6 +9,9 @@
 //! instruction counts do not depend on the machine's load). Side by side with Pinocchio:
 //! `bash tests/pinocchio_timing.sh`.
 
+#[path = "../tests/model_support/mod.rs"]
+mod model_support;
+
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -18,8 +21,6 @@ use otg_servo::model::{
     forward_kinematics_acceleration, frame_classical_acceleration, frame_jacobian, frame_placement,
     generalized_gravity, nonlinear_effects, rnea,
 };
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 const ROUNDS: usize = 15;
 
@@ -81,18 +82,9 @@ fn main() -> anyhow::Result<()> {
     };
     let mut d = Data::new(&model);
     let nv = model.nv();
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut rng = model_support::rng(7);
     let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..64)
-        .map(|_| {
-            let q = model
-                .joint_limits()
-                .iter()
-                .map(|l| rng.random_range(l.lower.max(-3.0)..=l.upper.min(3.0)))
-                .collect();
-            let v = (0..nv).map(|_| rng.random_range(-2.0..2.0)).collect();
-            let a = (0..nv).map(|_| rng.random_range(-5.0..5.0)).collect();
-            (q, v, a)
-        })
+        .map(|_| model_support::random_state(&model, &mut rng))
         .collect();
     let n = states.len();
     let zero = vec![0.0; nv];
