@@ -1,27 +1,12 @@
 //! `otg-servo dynamics`: set-up errors end the tool with a message naming the problem; request
 //! errors are answered per line (the Pinocchio comparison through the CLI is in model_pinocchio.rs).
 
+mod cli_support;
 mod model_support;
 
-use std::io::Write;
-use std::process::{Command, Stdio};
-
+/// Runs the tool; returns its exit success, stdout and stderr.
 fn run(args: &[&str], input: &str) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_otg-servo"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .env("RUST_BACKTRACE", "0")
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = cli_support::run_tool(args, input);
     (
         out.status.success(),
         String::from_utf8(out.stdout).unwrap(),

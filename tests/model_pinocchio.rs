@@ -3,10 +3,8 @@
 //! agrees to 1e-9 (relative to max(1, |value|)) through the library and through the CLI
 //! (`otg-servo dynamics`).
 
+mod cli_support;
 mod model_support;
-
-use std::io::Write;
-use std::process::{Command, Stdio};
 
 use nalgebra::Matrix6xX;
 use otg_servo::model::{
@@ -200,25 +198,16 @@ fn cli(robot: &str) {
         args.push("--frame".to_owned());
         args.push(fx["frame"].as_str().unwrap().to_owned());
     }
-    let mut child = Command::new(env!("CARGO_BIN_EXE_otg-servo"))
-        .args(&args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    {
-        let mut stdin = child.stdin.take().unwrap();
-        for s in states {
-            let req = serde_json::json!({"q": s["q"], "v": s["v"], "a": s["a"]});
-            writeln!(stdin, "{req}").unwrap();
-        }
-        // A bad line in the middle of the stream gets an error and the tool goes on.
-        writeln!(stdin, "{{\"q\": [1, 2]}}").unwrap();
-        writeln!(stdin, "not json").unwrap();
-        let s = &states[0];
-        writeln!(stdin, "{}", serde_json::json!({"q": s["q"]})).unwrap();
+    let mut input = String::new();
+    for s in states {
+        let req = serde_json::json!({"q": s["q"], "v": s["v"], "a": s["a"]});
+        input.push_str(&format!("{req}\n"));
     }
-    let out = child.wait_with_output().unwrap();
+    // A bad line in the middle of the stream gets an error and the tool goes on.
+    input.push_str("{\"q\": [1, 2]}\nnot json\n");
+    input.push_str(&format!("{}\n", serde_json::json!({"q": states[0]["q"]})));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = cli_support::run_tool(&args, &input);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<Value> = text

@@ -2,8 +2,7 @@
 //! an outlier and a garbage line; the output has one line per 1 ms cycle from the first t to the
 //! last t + 2 s, stays in the workspace, respects the limits and reports the verdicts.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+mod cli_support;
 
 use serde_json::Value;
 
@@ -29,24 +28,14 @@ fn filter_replays_a_stream() {
         ));
     }
     input.push_str("not json\n");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_otg-servo"))
-        .args([
+    let out = cli_support::run_tool(
+        &[
             "filter",
             "--config",
             concat!(env!("CARGO_MANIFEST_DIR"), "/examples/supervisor.toml"),
-        ])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run otg-servo");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+        ],
+        &input,
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -123,12 +112,8 @@ fn filter_reports_a_bad_config_with_the_field() {
     let text = include_str!("../examples/supervisor.toml")
         .replace("watchdog_timeout = 0.05", "watchdog_timeout = -2.0");
     std::fs::write(&cfg, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_otg-servo"))
-        .args(["filter", "--config"])
-        .arg(&cfg)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
+    let cfg = cfg.to_str().expect("temporary paths are UTF-8");
+    let out = cli_support::run_tool(&["filter", "--config", cfg], "");
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
