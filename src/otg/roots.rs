@@ -169,7 +169,7 @@ pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real;
 /// A root of the cubic in `[a, b]`, monotone there with `f(a) = fa` and `f(b)` of opposite
 /// signs: Newton steps kept inside the shrinking bracket (from the secant point), bisection
 /// otherwise; stops at the resolution of `f64` relative to the bracket's scale (also for a root
-/// at or near zero).
+/// at or near zero), or as soon as `f(x)` is within the rounding noise of its evaluation.
 fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
     let rising = fa < 0.0;
     let (fb, _) = cubic_eval(c, b);
@@ -180,7 +180,14 @@ fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
     }
     for _ in 0..POLY_ITERATIONS {
         let (f, d) = cubic_eval(c, x);
-        if f == 0.0 {
+        // Inside the rounding noise of the evaluation no step can improve `x` (the cubics of
+        // step 1 are differences of nearly equal squares, so this noise can exceed the
+        // resolution of `x` by far and would only make Newton wander).
+        let ax = x.abs();
+        let noise = 0.5
+            * Real::EPSILON
+            * (c[0].abs() + ax * (c[1].abs() + ax * (c[2].abs() + ax * c[3].abs())));
+        if f.abs() <= noise {
             return x;
         }
         if (f < 0.0) == rising {

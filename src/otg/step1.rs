@@ -399,6 +399,49 @@ fn stationary_points(
     m
 }
 
+/// `+1` (`-1`) when `D` rises (falls) strictly inside the smooth piece `(lo, hi)` with half
+/// slopes `(h1, h2)`, `0` when that is not shown. `J·D' = N1/u1 + N2/u2` with numerators `N`
+/// linear in `vp` and peak accelerations `u > 0` monotone inside the piece, so the end values
+/// bound every factor: interval bounds of both quotients decide the sign when they can.
+#[inline]
+fn monotone_sign(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> Real {
+    let (l1, u1) = h1.quotient_bounds(lo, hi);
+    let (l2, u2) = h2.quotient_bounds(lo, hi);
+    if l1 + l2 > 0.0 {
+        1.0
+    } else if u1 + u2 < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl HalfSlope {
+    /// Lower and upper bounds of `N/u` on `(lo, hi)` (possibly infinite, or NaN when `0/0`;
+    /// NaN fails every comparison, so it proves nothing).
+    #[inline]
+    fn quotient_bounds(&self, lo: Real, hi: Real) -> (Real, Real) {
+        let (na, nb) = (self.numerator(lo), self.numerator(hi));
+        let (n_min, n_max) = if na < nb { (na, nb) } else { (nb, na) };
+        let (ua, ub) = (
+            (self.w0 + self.w1 * lo).max(0.0).sqrt(),
+            (self.w0 + self.w1 * hi).max(0.0).sqrt(),
+        );
+        let (u_min, u_max) = if ua < ub { (ua, ub) } else { (ub, ua) };
+        let lower = if n_min >= 0.0 {
+            n_min / u_max
+        } else {
+            n_min / u_min
+        };
+        let upper = if n_max <= 0.0 {
+            n_max / u_max
+        } else {
+            n_max / u_min
+        };
+        (lower, upper)
+    }
+}
+
 /// The result of step 1 for one DOF.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Step1 {
@@ -501,10 +544,14 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         });
     }
 
-    // Roots of D(vp) = Δp, piece by piece: every piece is split at the stationary points of
-    // D (closed form, see [`PositionProblem::stationary_points`]) into sub-intervals where D
-    // is monotone, so each holds at most one root, found by one bounded Brent. Two roots close
-    // together (a narrow dip) lie on both sides of the stationary point between them.
+    // Roots of D(vp) = Δp, piece by piece. A piece on which interval bounds of the closed-form
+    // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of one direction
+    // are merged into one run with at most one root, and only the run's ends are evaluated.
+    // Any other piece is split at the stationary points of D (closed form, see
+    // [`PositionProblem::stationary_points`]) into monotone sub-intervals. Each monotone
+    // interval with a sign change holds exactly one root, found by one bounded Brent (D is
+    // continuous across breakpoints). Two roots close together (a narrow dip) lie on both
+    // sides of the stationary point between them.
     let mut xa = pts[0];
     let mut ga = d_lo - dp;
     let root = |s: &mut Step1, x: Real| {
@@ -516,25 +563,53 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             duration: t,
         });
     };
+    // One monotone interval [xa, xb]: evaluates its right end, adds its root, moves on.
+    let step = |s: &mut Step1, xa: &mut Real, ga: &mut Real, xb: Real| {
+        let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
+        if gb == 0.0 {
+            root(s, xb);
+        } else if (*ga < 0.0 && gb > 0.0) || (*ga > 0.0 && gb < 0.0) {
+            root(s, brent(g, *xa, xb, *ga, gb));
+        }
+        *xa = xb;
+        *ga = gb;
+    };
     if ga == 0.0 {
         root(&mut s, xa);
     }
+    // The pending monotone run is [xa, run_end] with direction run_sign (0: none pending).
+    let mut run_sign = 0.0;
+    let mut run_end = xa;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
+        if hi <= lo {
+            continue;
+        }
         let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+        let sign = monotone_sign(&h1, &h2, lo, hi);
+        if sign != 0.0 && (run_sign == 0.0 || run_sign == sign) {
+            run_sign = sign;
+            run_end = hi;
+            continue;
+        }
+        if run_sign != 0.0 {
+            step(&mut s, &mut xa, &mut ga, run_end);
+        }
+        if sign != 0.0 {
+            run_sign = sign;
+            run_end = hi;
+            continue;
+        }
+        run_sign = 0.0;
         let mut sp = [0.0; 3];
         let ns = stationary_points((h1, h2), lo, hi, &mut sp);
         for i in 0..=ns {
-            let xb = if i < ns { sp[i] } else { hi };
-            let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
-            if gb == 0.0 {
-                root(&mut s, xb);
-            } else if (ga < 0.0 && gb > 0.0) || (ga > 0.0 && gb < 0.0) {
-                root(&mut s, brent(g, xa, xb, ga, gb));
-            }
-            xa = xb;
-            ga = gb;
+            step(&mut s, &mut xa, &mut ga, if i < ns { sp[i] } else { hi });
         }
+        run_end = hi;
+    }
+    if run_sign != 0.0 {
+        step(&mut s, &mut xa, &mut ga, run_end);
     }
 
     // Profiles whose acceleration turns without passing through zero.

@@ -6,7 +6,6 @@
 //! every position profile of step 1 (to and from the peak velocity) and the whole profile of
 //! the velocity interface.
 
-use super::profile::integrate;
 use crate::Real;
 
 /// Up to three constant-jerk segments and their totals.
@@ -36,7 +35,8 @@ pub(crate) fn transition(
     jm: Real,
 ) -> Transition {
     let dv = vt - v0;
-    let direct = (a0 + at) * 0.5 * (at - a0).abs() / jm;
+    let inv_j = 1.0 / jm;
+    let direct = (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
     let up = dv >= direct;
     let (s, lim) = if up { (1.0, a_max) } else { (-1.0, -a_min) };
     // Mirror to the up case.
@@ -47,33 +47,38 @@ pub(crate) fn transition(
     if ap < lo {
         ap = lo;
     }
-    let (t0, t1, t2);
+    let (t0, t1, t2, peak);
     if ap > lim {
-        t0 = ((lim - b0) / jm).max(0.0);
-        t2 = ((lim - bt) / jm).max(0.0);
-        t1 = ((dvs - (2.0 * lim * lim - b0 * b0 - bt * bt) / (2.0 * jm)) / lim).max(0.0);
+        t0 = ((lim - b0) * inv_j).max(0.0);
+        t2 = ((lim - bt) * inv_j).max(0.0);
+        t1 = ((dvs - (2.0 * lim * lim - b0 * b0 - bt * bt) * (0.5 * inv_j)) / lim).max(0.0);
+        peak = lim;
     } else {
-        t0 = ((ap - b0) / jm).max(0.0);
+        t0 = ((ap - b0) * inv_j).max(0.0);
         t1 = 0.0;
-        t2 = ((ap - bt) / jm).max(0.0);
+        t2 = ((ap - bt) * inv_j).max(0.0);
+        peak = ap;
     }
-    let j = [s * jm, 0.0, -s * jm];
-    let t = [t0, t1, t2];
-    let (mut p, mut v, mut a) = (0.0, v0, a0);
-    for k in 0..3 {
-        (p, v, a) = integrate(p, v, a, j[k], t[k]);
-    }
-    let _ = (v, a);
+    // Displacement in closed form: a segment of jerk `j` and duration `τ` from velocity `v`
+    // to `v'` moves `τ·(v + v')/2 − j·τ³/12`; the velocities follow from the mean
+    // accelerations of the segments (the same state as integrating them one by one).
+    let ap_s = s * peak;
+    let v1 = v0 + 0.5 * (a0 + ap_s) * t0;
+    let v2 = v1 + ap_s * t1;
+    let v3 = v2 + 0.5 * (ap_s + at) * t2;
+    let cubes = (t2 * t2 * t2 - t0 * t0 * t0) * (s * jm / 12.0);
+    let displacement = 0.5 * (t0 * (v0 + v1) + t1 * (v1 + v2) + t2 * (v2 + v3)) + cubes;
     Transition {
-        j,
-        t,
+        j: [s * jm, 0.0, -s * jm],
+        t: [t0, t1, t2],
         duration: t0 + t1 + t2,
-        displacement: p,
+        displacement,
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::profile::integrate;
     use super::*;
 
     fn end(tr: &Transition, v0: Real, a0: Real) -> (Real, Real) {
@@ -102,6 +107,44 @@ mod tests {
                 "{v0} {a0} {vt} {at}"
             );
         }
+    }
+
+    #[test]
+    fn closed_form_displacement_matches_integration() {
+        // The closed-form displacement against integrating the three segments one by one,
+        // on random transitions of every case (up / down, with and without plateau).
+        let mut r = crate::math::SplitMix(3);
+        let mut plateaus = 0;
+        for _ in 0..20_000 {
+            let a_max = r.range([0.05, 5.0]);
+            let a_min = -r.range([0.05, 5.0]);
+            let jm = r.range([0.1, 50.0]);
+            let v0 = r.range([-3.0, 3.0]);
+            let vt = r.range([-3.0, 3.0]);
+            let a0 = r.range([a_min, a_max]);
+            let at = r.range([a_min, a_max]);
+            let tr = transition(v0, a0, vt, at, a_max, a_min, jm);
+            let (mut p, mut v, mut a) = (0.0, v0, a0);
+            for k in 0..3 {
+                (p, v, a) = integrate(p, v, a, tr.j[k], tr.t[k]);
+            }
+            let scale = (v0.abs() + vt.abs() + a_max - a_min) * tr.duration + 1.0;
+            assert!(
+                (p - tr.displacement).abs() <= 1e-13 * scale,
+                "{v0} {a0} {vt} {at} {a_max} {a_min} {jm}: {p} vs {}",
+                tr.displacement
+            );
+            assert!(
+                (v - vt).abs() <= 1e-11 * (1.0 + jm * tr.duration),
+                "{v} {vt}"
+            );
+            assert!(
+                (a - at).abs() <= 1e-11 * (1.0 + jm * tr.duration),
+                "{a} {at}"
+            );
+            plateaus += usize::from(tr.t[1] > 0.0);
+        }
+        assert!(plateaus > 1000, "{plateaus}");
     }
 
     #[test]
