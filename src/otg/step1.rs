@@ -520,7 +520,14 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 
     let mut pts = [0.0; 8];
     let n = pb.breakpoints(&mut pts);
-    let g = |x: Real| pb.eval(x).0 - dp;
+    // The last evaluation `(vp, T)`: a root found by Brent is its last evaluated point, whose
+    // duration is then reused.
+    let last = core::cell::Cell::new((Real::NAN, Real::NAN));
+    let g = |x: Real| {
+        let (d, t) = pb.eval(x);
+        last.set((x, t));
+        d - dp
+    };
 
     // Cruise candidates at the velocity limits.
     let (d_hi, t_hi) = pb.eval(l.v_max);
@@ -555,7 +562,8 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     let mut xa = pts[0];
     let mut ga = d_lo - dp;
     let root = |s: &mut Step1, x: Real| {
-        let (_, t) = pb.eval(x);
+        let (lx, lt) = last.get();
+        let t = if lx == x { lt } else { pb.eval(x).1 };
         s.add(Candidate {
             family: Family::Peak,
             vp: x,
@@ -698,6 +706,8 @@ pub(crate) fn end_tolerances(l: &Limits, t: Real) -> (Real, Real) {
 /// candidates of the original).
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
+    // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
+    let mut at_a0: Option<Real> = None;
     for s in [1i8, -1] {
         let sf = Real::from(s);
         let lim_a = if s > 0 { l.a_max } else { l.a_min };
@@ -706,8 +716,21 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         } else {
             Family::Head(s)
         };
+        // The last evaluation `((a1, tp), T)`: a root found by Brent is its last evaluated
+        // point, whose duration is then reused.
+        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN));
+        let eval = |a1: Real, tp: Real| {
+            let (d, t, _, _) = pb.head(sf, a1, tp);
+            last.set(((a1, tp), t));
+            d - pb.dp
+        };
         let add = |out: &mut Step1, a1: Real, tp: Real, orig: &PositionProblem| {
-            let (_, t, _, _) = pb.head(sf, a1, tp);
+            let (key, t) = last.get();
+            let t = if key == (a1, tp) {
+                t
+            } else {
+                pb.head(sf, a1, tp).1
+            };
             let c = Candidate {
                 family: fam,
                 vp: a1,
@@ -727,12 +750,18 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             continue;
         }
         let (lo, hi) = (pb.a0, if afs > 0.0 { lim_a } else { 0.0 });
+        // D − Δp at `a1 = hi` without plateau, the start of the plateau range below.
+        let mut at_hi: Option<Real> = None;
         if (hi - lo) * sf > 0.0 {
-            let g = |a1: Real| pb.head(sf, a1, 0.0).0 - pb.dp;
+            let g = |a1: Real| eval(a1, 0.0);
             let mut xa = lo;
-            let mut ga = g(xa);
+            let mut ga = *at_a0.get_or_insert_with(|| g(xa));
             for k in 1..=TURN_SAMPLES {
-                let xb = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                let xb = if k == TURN_SAMPLES {
+                    hi
+                } else {
+                    lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real)
+                };
                 let gb = g(xb);
                 if gb == 0.0 {
                     add(out, xb, 0.0, &orig);
@@ -743,6 +772,7 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
                 xa = xb;
                 ga = gb;
             }
+            at_hi = Some(ga);
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
         let (_, v1, _) = integrate(
@@ -755,9 +785,10 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         let v_lim = if s > 0 { l.v_max } else { l.v_min };
         let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
         if afs > 0.0 && tp_end > 0.0 {
-            let g = |tp: Real| pb.head(sf, lim_a, tp).0 - pb.dp;
+            let g = |tp: Real| eval(lim_a, tp);
             let mut xa = 0.0;
-            let mut ga = g(xa);
+            // With `afs > 0` the range above ended at `hi = lim_a`.
+            let mut ga = at_hi.unwrap_or_else(|| g(xa));
             for k in 1..=TURN_SAMPLES {
                 let xb = tp_end * (k as Real) / (TURN_SAMPLES as Real);
                 let gb = g(xb);
