@@ -8,10 +8,13 @@
 //! smooth function of `vp`; its breakpoints are where a half changes direction or starts an
 //! acceleration plateau. Step 1 candidates are the roots of `D(vp) = Δp` on `[v_min, v_max]`
 //! and the cruises at `v_max` / `v_min` when `D` there falls short. On every smooth piece the
-//! slope of `D` has the closed form of [`HalfSlope`], and its zeros are the roots of a
-//! polynomial of degree ≤ 3; they split the piece into monotone sub-intervals, each holding
-//! at most one root, found by one bounded Brent (no sampling, no local searches). The shortest candidate is
-//! time-optimal; the others give the blocked intervals (durations for which no profile exists).
+//! slope of `D` has the closed form of [`HalfSlope`]. Where interval bounds of that slope over
+//! the piece show one sign, the piece is monotone, and consecutive monotone pieces of one
+//! direction are merged (only the ends of the merged run are evaluated); on any other piece
+//! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
+//! sub-intervals. Each monotone interval holds at most one root, found by one bounded Brent
+//! (no sampling, no local searches). The shortest candidate is time-optimal; the others give
+//! the blocked intervals (durations for which no profile exists).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
