@@ -8,10 +8,13 @@
 //! smooth function of `vp`; its breakpoints are where a half changes direction or starts an
 //! acceleration plateau. Step 1 candidates are the roots of `D(vp) = Δp` on `[v_min, v_max]`
 //! and the cruises at `v_max` / `v_min` when `D` there falls short. On every smooth piece the
-//! slope of `D` has the closed form of [`HalfSlope`], and its zeros are the roots of a
-//! polynomial of degree ≤ 3; they split the piece into monotone sub-intervals, each holding
-//! at most one root, found by one bounded Brent (no sampling, no local searches). The shortest candidate is
-//! time-optimal; the others give the blocked intervals (durations for which no profile exists).
+//! slope of `D` has the closed form of [`HalfSlope`]. Where interval bounds of that slope over
+//! the piece show one sign, the piece is monotone, and consecutive monotone pieces of one
+//! direction are merged (only the ends of the merged run are evaluated); on any other piece
+//! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
+//! sub-intervals. Each monotone interval holds at most one root, found by one bounded Brent
+//! (no sampling, no local searches). The shortest candidate is time-optimal; the others give
+//! the blocked intervals (durations for which no profile exists).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
@@ -399,6 +402,49 @@ fn stationary_points(
     m
 }
 
+/// `+1` (`-1`) when `D` rises (falls) strictly inside the smooth piece `(lo, hi)` with half
+/// slopes `(h1, h2)`, `0` when that is not shown. `J·D' = N1/u1 + N2/u2` with numerators `N`
+/// linear in `vp` and peak accelerations `u > 0` monotone inside the piece, so the end values
+/// bound every factor: interval bounds of both quotients decide the sign when they can.
+#[inline]
+fn monotone_sign(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> Real {
+    let (l1, u1) = h1.quotient_bounds(lo, hi);
+    let (l2, u2) = h2.quotient_bounds(lo, hi);
+    if l1 + l2 > 0.0 {
+        1.0
+    } else if u1 + u2 < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl HalfSlope {
+    /// Lower and upper bounds of `N/u` on `(lo, hi)` (possibly infinite, or NaN when `0/0`;
+    /// NaN fails every comparison, so it proves nothing).
+    #[inline]
+    fn quotient_bounds(&self, lo: Real, hi: Real) -> (Real, Real) {
+        let (na, nb) = (self.numerator(lo), self.numerator(hi));
+        let (n_min, n_max) = if na < nb { (na, nb) } else { (nb, na) };
+        let (ua, ub) = (
+            (self.w0 + self.w1 * lo).max(0.0).sqrt(),
+            (self.w0 + self.w1 * hi).max(0.0).sqrt(),
+        );
+        let (u_min, u_max) = if ua < ub { (ua, ub) } else { (ub, ua) };
+        let lower = if n_min >= 0.0 {
+            n_min / u_max
+        } else {
+            n_min / u_min
+        };
+        let upper = if n_max <= 0.0 {
+            n_max / u_max
+        } else {
+            n_max / u_min
+        };
+        (lower, upper)
+    }
+}
+
 /// The result of step 1 for one DOF.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Step1 {
@@ -477,7 +523,14 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 
     let mut pts = [0.0; 8];
     let n = pb.breakpoints(&mut pts);
-    let g = |x: Real| pb.eval(x).0 - dp;
+    // The last evaluation `(vp, T)`: a root found by Brent is its last evaluated point, whose
+    // duration is then reused.
+    let last = core::cell::Cell::new((Real::NAN, Real::NAN));
+    let g = |x: Real| {
+        let (d, t) = pb.eval(x);
+        last.set((x, t));
+        d - dp
+    };
 
     // Cruise candidates at the velocity limits.
     let (d_hi, t_hi) = pb.eval(l.v_max);
@@ -501,14 +554,19 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         });
     }
 
-    // Roots of D(vp) = Δp, piece by piece: every piece is split at the stationary points of
-    // D (closed form, see [`PositionProblem::stationary_points`]) into sub-intervals where D
-    // is monotone, so each holds at most one root, found by one bounded Brent. Two roots close
-    // together (a narrow dip) lie on both sides of the stationary point between them.
+    // Roots of D(vp) = Δp, piece by piece. A piece on which interval bounds of the closed-form
+    // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of one direction
+    // are merged into one run with at most one root, and only the run's ends are evaluated.
+    // Any other piece is split at the stationary points of D (closed form, see
+    // [`PositionProblem::stationary_points`]) into monotone sub-intervals. Each monotone
+    // interval with a sign change holds exactly one root, found by one bounded Brent (D is
+    // continuous across breakpoints). Two roots close together (a narrow dip) lie on both
+    // sides of the stationary point between them.
     let mut xa = pts[0];
     let mut ga = d_lo - dp;
     let root = |s: &mut Step1, x: Real| {
-        let (_, t) = pb.eval(x);
+        let (lx, lt) = last.get();
+        let t = if lx == x { lt } else { pb.eval(x).1 };
         s.add(Candidate {
             family: Family::Peak,
             vp: x,
@@ -516,25 +574,53 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             duration: t,
         });
     };
+    // One monotone interval [xa, xb]: evaluates its right end, adds its root, moves on.
+    let step = |s: &mut Step1, xa: &mut Real, ga: &mut Real, xb: Real| {
+        let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
+        if gb == 0.0 {
+            root(s, xb);
+        } else if (*ga < 0.0 && gb > 0.0) || (*ga > 0.0 && gb < 0.0) {
+            root(s, brent(g, *xa, xb, *ga, gb));
+        }
+        *xa = xb;
+        *ga = gb;
+    };
     if ga == 0.0 {
         root(&mut s, xa);
     }
+    // The pending monotone run is [xa, run_end] with direction run_sign (0: none pending).
+    let mut run_sign = 0.0;
+    let mut run_end = xa;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
+        if hi <= lo {
+            continue;
+        }
         let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+        let sign = monotone_sign(&h1, &h2, lo, hi);
+        if sign != 0.0 && (run_sign == 0.0 || run_sign == sign) {
+            run_sign = sign;
+            run_end = hi;
+            continue;
+        }
+        if run_sign != 0.0 {
+            step(&mut s, &mut xa, &mut ga, run_end);
+        }
+        if sign != 0.0 {
+            run_sign = sign;
+            run_end = hi;
+            continue;
+        }
+        run_sign = 0.0;
         let mut sp = [0.0; 3];
         let ns = stationary_points((h1, h2), lo, hi, &mut sp);
         for i in 0..=ns {
-            let xb = if i < ns { sp[i] } else { hi };
-            let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
-            if gb == 0.0 {
-                root(&mut s, xb);
-            } else if (ga < 0.0 && gb > 0.0) || (ga > 0.0 && gb < 0.0) {
-                root(&mut s, brent(g, xa, xb, ga, gb));
-            }
-            xa = xb;
-            ga = gb;
+            step(&mut s, &mut xa, &mut ga, if i < ns { sp[i] } else { hi });
         }
+        run_end = hi;
+    }
+    if run_sign != 0.0 {
+        step(&mut s, &mut xa, &mut ga, run_end);
     }
 
     // Profiles whose acceleration turns without passing through zero.
@@ -623,6 +709,8 @@ pub(crate) fn end_tolerances(l: &Limits, t: Real) -> (Real, Real) {
 /// candidates of the original).
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
+    // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
+    let mut at_a0: Option<Real> = None;
     for s in [1i8, -1] {
         let sf = Real::from(s);
         let lim_a = if s > 0 { l.a_max } else { l.a_min };
@@ -631,8 +719,21 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         } else {
             Family::Head(s)
         };
+        // The last evaluation `((a1, tp), T)`: a root found by Brent is its last evaluated
+        // point, whose duration is then reused.
+        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN));
+        let eval = |a1: Real, tp: Real| {
+            let (d, t, _, _) = pb.head(sf, a1, tp);
+            last.set(((a1, tp), t));
+            d - pb.dp
+        };
         let add = |out: &mut Step1, a1: Real, tp: Real, orig: &PositionProblem| {
-            let (_, t, _, _) = pb.head(sf, a1, tp);
+            let (key, t) = last.get();
+            let t = if key == (a1, tp) {
+                t
+            } else {
+                pb.head(sf, a1, tp).1
+            };
             let c = Candidate {
                 family: fam,
                 vp: a1,
@@ -652,12 +753,18 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             continue;
         }
         let (lo, hi) = (pb.a0, if afs > 0.0 { lim_a } else { 0.0 });
+        // D − Δp at `a1 = hi` without plateau, the start of the plateau range below.
+        let mut at_hi: Option<Real> = None;
         if (hi - lo) * sf > 0.0 {
-            let g = |a1: Real| pb.head(sf, a1, 0.0).0 - pb.dp;
+            let g = |a1: Real| eval(a1, 0.0);
             let mut xa = lo;
-            let mut ga = g(xa);
+            let mut ga = *at_a0.get_or_insert_with(|| g(xa));
             for k in 1..=TURN_SAMPLES {
-                let xb = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
+                let xb = if k == TURN_SAMPLES {
+                    hi
+                } else {
+                    lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real)
+                };
                 let gb = g(xb);
                 if gb == 0.0 {
                     add(out, xb, 0.0, &orig);
@@ -668,6 +775,7 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
                 xa = xb;
                 ga = gb;
             }
+            at_hi = Some(ga);
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
         let (_, v1, _) = integrate(
@@ -680,9 +788,10 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         let v_lim = if s > 0 { l.v_max } else { l.v_min };
         let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
         if afs > 0.0 && tp_end > 0.0 {
-            let g = |tp: Real| pb.head(sf, lim_a, tp).0 - pb.dp;
+            let g = |tp: Real| eval(lim_a, tp);
             let mut xa = 0.0;
-            let mut ga = g(xa);
+            // With `afs > 0` the range above ended at `hi = lim_a`.
+            let mut ga = at_hi.unwrap_or_else(|| g(xa));
             for k in 1..=TURN_SAMPLES {
                 let xb = tp_end * (k as Real) / (TURN_SAMPLES as Real);
                 let gb = g(xb);
