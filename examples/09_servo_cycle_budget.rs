@@ -1,7 +1,9 @@
 //! Cycle budget of the control part (supervisor + OTG + model update + QP) over ≥ 100 000
 //! cycles of the paper scenario: the 25 s run is recorded once in simulated time, then its
 //! inputs are replayed 4× through fresh controllers; prints mean, p99, p99.9 and max per
-//! stage against the 1 ms cycle.
+//! stage (supervisor, Cartesian OTG, the controller's model update, its QP, the whole control
+//! part) against the 1 ms cycle, and where the slowest cycles of the whole control part spent
+//! their time.
 //!
 //! Peer, side by side in the same run: rsruckig's `Ruckig<6>` fed, every cycle, the same
 //! 6-DOF input as our Cartesian OTG (the OTG state of the previous cycle, the supervisor's
@@ -9,7 +11,7 @@
 //! limits B, time synchronisation). Ours includes the coordinate conversion to the
 //! `CartesianReference` (left Jacobian of SO(3)); rsruckig's figure is its `update` alone.
 //!
-//! `cargo run --release --example 09_servo_cycle_budget [-- SCENARIO [REPEATS]]`
+//! `cargo run --profile test-opt --example 09_servo_cycle_budget [-- SCENARIO [REPEATS]]`
 
 use std::time::Instant;
 
@@ -35,7 +37,8 @@ fn main() -> anyhow::Result<()> {
     let tool = sc.model.frame_id(&sc.osc.tool_frame)?;
     let start = tool_pose(&sc.model, tool, &q0)?;
     let n = cycles.len() * repeats;
-    let (mut sup, mut otg, mut osc, mut all, mut peer) = (
+    let (mut sup, mut otg, mut model, mut qp, mut all, mut peer) = (
+        Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
         Vec::with_capacity(n),
@@ -89,7 +92,8 @@ fn main() -> anyhow::Result<()> {
             }
             sup.push(out.times.supervisor_us);
             otg.push(out.times.otg_us);
-            osc.push(out.times.osc_us);
+            model.push(out.times.model_us);
+            qp.push(out.times.qp_us);
             all.push(out.times.control_us);
             // The peer on the same input.
             let theta = orientation_coordinates(&out.orientation_target, &reference);
@@ -117,7 +121,8 @@ fn main() -> anyhow::Result<()> {
         ("supervisor", &sup),
         ("Cartesian OTG (6 DOF, ours)", &otg),
         ("peer: rsruckig Ruckig<6>::update, same inputs", &peer),
-        ("model + QP (osc)", &osc),
+        ("model update (osc)", &model),
+        ("QP: assembly + solve (osc)", &qp),
         ("control part (sum)", &all),
     ] {
         let s = CycleStats::of(v);
@@ -130,6 +135,23 @@ fn main() -> anyhow::Result<()> {
             s.mean / 10.0
         );
     }
+    // Attribution of the tail: the slowest 0.1 % of cycles of the whole control part, and the
+    // share of each stage in them.
+    let mut order: Vec<usize> = (0..all.len()).collect();
+    order.sort_by(|&i, &j| all[j].total_cmp(&all[i]));
+    let tail = &order[..(all.len() / 1000).max(1)];
+    let share = |v: &[f64]| tail.iter().map(|&i| v[i]).sum::<f64>() / tail.len() as f64;
+    println!(
+        "slowest {} cycles (control part ≥ {:.1} µs), mean µs per stage: supervisor {:.1}, \
+         OTG {:.1}, model {:.1}, QP {:.1}, total {:.1}",
+        tail.len(),
+        tail.last().map_or(0.0, |&i| all[i]),
+        share(&sup),
+        share(&otg),
+        share(&model),
+        share(&qp),
+        share(&all)
+    );
     let (a, b) = (CycleStats::of(&otg), CycleStats::of(&peer));
     println!(
         "OTG ours / rsruckig: mean {:.2}, p99 {:.2}, p99.9 {:.2}, max {:.2} (rsruckig errors: {peer_errors})",

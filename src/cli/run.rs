@@ -92,6 +92,8 @@ fn write_log(path: &Path, reports: &[CycleReport]) -> anyhow::Result<()> {
         "supervisor_us",
         "otg_us",
         "osc_us",
+        "model_us",
+        "qp_us",
         "control_us",
         "plant_us",
     ] {
@@ -147,6 +149,8 @@ fn write_log(path: &Path, reports: &[CycleReport]) -> anyhow::Result<()> {
             c.times.supervisor_us,
             c.times.otg_us,
             c.times.osc_us,
+            c.times.model_us,
+            c.times.qp_us,
             c.times.control_us,
             r.plant_us,
         ] {

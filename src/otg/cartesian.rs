@@ -56,6 +56,31 @@ pub fn orientation_from_coordinates(
     UnitQuaternion::from_scaled_axis(*theta) * reference
 }
 
+/// The input of an `Otg<3>` over the three position DOFs with the supervisor's limits B per base
+/// axis (`limits`, [m/s, m/s², m/s³]), starting from `state` (base frame [m, m/s, m/s²]) with the
+/// target at the current position (zero target velocity and acceleration), unsynchronised
+/// ([`Synchronization::None`], the supervisor's workspace argument, see the module docs).
+///
+/// The one place that turns the supervisor's [`CartesianLimits`] into OTG limits: the 6-DOF
+/// [`CartesianOtg::new`] takes its position DOFs from it. Set-up time.
+pub fn position_input(limits: &CartesianLimits, state: &MotionState) -> OtgInput<3> {
+    let mut input = OtgInput::<3> {
+        synchronization: Synchronization::None,
+        ..OtgInput::default()
+    };
+    for k in 0..3 {
+        let l = &limits.axes[k];
+        input.max_velocity[k] = l.max_velocity;
+        input.max_acceleration[k] = l.max_acceleration;
+        input.max_jerk[k] = l.max_jerk;
+        input.current_position[k] = state.position[k];
+        input.current_velocity[k] = state.velocity[k];
+        input.current_acceleration[k] = state.acceleration[k];
+    }
+    input.target_position = input.current_position;
+    input
+}
+
 /// Left Jacobian of SO(3) at θ: `ω = J_l(θ) θ̇` for `R = exp([θ]×) R_ref`.
 pub fn left_jacobian(theta: &Vector3<Real>) -> Matrix3<Real> {
     let phi2 = theta.norm_squared();
@@ -88,16 +113,17 @@ impl CartesianOtg {
             ..OtgInput::default()
         };
         let theta = orientation_coordinates(&pose.rotation, &config.reference_orientation);
+        let rest = MotionState::at_rest(pose.translation.vector);
+        let position = position_input(&config.position_limits, &rest);
         for k in 0..3 {
-            let l = &config.position_limits.axes[k];
-            input.max_velocity[k] = l.max_velocity;
-            input.max_acceleration[k] = l.max_acceleration;
-            input.max_jerk[k] = l.max_jerk;
+            input.max_velocity[k] = position.max_velocity[k];
+            input.max_acceleration[k] = position.max_acceleration[k];
+            input.max_jerk[k] = position.max_jerk[k];
+            input.current_position[k] = position.current_position[k];
             let o = &config.orientation_limits[k];
             input.max_velocity[k + 3] = o.max_velocity;
             input.max_acceleration[k + 3] = o.max_acceleration;
             input.max_jerk[k + 3] = o.max_jerk;
-            input.current_position[k] = pose.translation.vector[k];
             input.current_position[k + 3] = theta[k];
         }
         input.target_position = input.current_position;
@@ -221,5 +247,72 @@ impl CartesianOtg {
             linear_acceleration: a,
             angular_acceleration: j * ddth + jdot * dth,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> CartesianLimits {
+        let axis = |v: Real| AxisLimits {
+            max_velocity: v,
+            max_acceleration: 10.0 * v,
+            max_jerk: 100.0 * v,
+        };
+        CartesianLimits {
+            axes: [axis(1.0), axis(2.0), axis(3.0)],
+        }
+    }
+
+    #[test]
+    fn position_input_takes_the_limits_and_the_state_per_axis() {
+        let state = MotionState {
+            position: Vector3::new(0.1, -0.2, 0.3),
+            velocity: Vector3::new(0.4, 0.0, -0.5),
+            acceleration: Vector3::new(0.0, 1.5, 0.0),
+        };
+        let input = position_input(&limits(), &state);
+        assert_eq!(input.validate(), Ok(()));
+        assert_eq!(input.synchronization, Synchronization::None);
+        for k in 0..3 {
+            let v = (k + 1) as Real;
+            assert_eq!(input.max_velocity[k], v);
+            assert_eq!(input.max_acceleration[k], 10.0 * v);
+            assert_eq!(input.max_jerk[k], 100.0 * v);
+            assert_eq!(input.current_position[k], state.position[k]);
+            assert_eq!(input.current_velocity[k], state.velocity[k]);
+            assert_eq!(input.current_acceleration[k], state.acceleration[k]);
+            assert_eq!(input.target_position[k], state.position[k]);
+            assert_eq!(input.target_velocity[k], 0.0);
+        }
+    }
+
+    #[test]
+    fn the_cartesian_otg_uses_the_same_position_limits() {
+        let config = CartesianOtgConfig {
+            cycle_time: 1e-3,
+            position_limits: limits(),
+            orientation_limits: [AxisLimits {
+                max_velocity: 0.5,
+                max_acceleration: 4.0,
+                max_jerk: 40.0,
+            }; 3],
+            reference_orientation: UnitQuaternion::identity(),
+        };
+        let pose = Isometry3::translation(0.1, -0.2, 0.3);
+        let otg = CartesianOtg::new(config, 0.0, &pose);
+        let p = position_input(&limits(), &MotionState::at_rest(pose.translation.vector));
+        for k in 0..3 {
+            assert_eq!(otg.input.max_velocity[k], p.max_velocity[k]);
+            assert_eq!(otg.input.max_acceleration[k], p.max_acceleration[k]);
+            assert_eq!(otg.input.max_jerk[k], p.max_jerk[k]);
+            assert_eq!(otg.input.current_position[k], p.current_position[k]);
+            assert_eq!(otg.input.max_velocity[k + 3], 0.5);
+        }
+        assert_eq!(
+            otg.position_state(),
+            MotionState::at_rest(pose.translation.vector)
+        );
     }
 }

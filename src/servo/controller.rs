@@ -31,8 +31,14 @@ pub struct ControlTimes {
     pub supervisor_us: Real,
     /// OTG update.
     pub otg_us: Real,
-    /// QP controller (model update + QP).
+    /// QP controller (model update + QP): `model_us + qp_us`.
     pub osc_us: Real,
+    /// The controller's model update (input checks, FK, M, h, g, drift, tool Jacobian;
+    /// [`Osc::update_model`]).
+    pub model_us: Real,
+    /// The controller's QP: task acceleration, assembly and solve ([`Osc::assemble_qp`],
+    /// [`Osc::solve_qp`]), or the fallback torque.
+    pub qp_us: Real,
     /// The whole control part (supervisor + OTG + controller).
     pub control_us: Real,
 }
@@ -245,10 +251,31 @@ impl ServoController {
         reference: &CartesianReference,
         joint: &JointState,
     ) -> (OscStatus, [Real; DOF]) {
-        let status = self.osc.update(reference, joint, &mut self.tau);
+        let (status, _) = self.control_stages(reference, joint);
         let mut tau = [0.0; DOF];
         tau.copy_from_slice(&self.tau);
         (status, tau)
+    }
+
+    /// The controller's stages one by one, so that the model update and the QP are timed apart:
+    /// exactly what [`Osc::update`] does (model update, assembly, solve; on a failure of the
+    /// first two the fallback torque and [`OscStatus::Fallback`]). Torques in `self.tau`; the
+    /// instant the model update ended.
+    fn control_stages(
+        &mut self,
+        reference: &CartesianReference,
+        joint: &JointState,
+    ) -> (OscStatus, Instant) {
+        let model = self.osc.update_model(reference, joint);
+        let tm = Instant::now();
+        let status = match model.and_then(|()| self.osc.assemble_qp(reference, joint)) {
+            Ok(()) => self.osc.solve_qp(joint, &mut self.tau),
+            Err(reason) => {
+                self.osc.fallback_torque(joint, &mut self.tau);
+                OscStatus::Fallback(reason)
+            }
+        };
+        (status, tm)
     }
 
     /// One control cycle at control time `now` [s]: the supervisor selects the target from the
@@ -267,7 +294,7 @@ impl ServoController {
         let t0 = Instant::now();
         let (command, otg_status, reference, t1) = self.plan(now, latest);
         let t2 = Instant::now();
-        let osc_status = self.osc.update(&reference, joint, &mut self.tau);
+        let (osc_status, tm) = self.control_stages(&reference, joint);
         let t3 = Instant::now();
         let mut tau = [0.0; DOF];
         tau.copy_from_slice(&self.tau);
@@ -293,6 +320,8 @@ impl ServoController {
                 supervisor_us: us(t0, t1),
                 otg_us: us(t1, t2),
                 osc_us: us(t2, t3),
+                model_us: us(t2, tm),
+                qp_us: us(tm, t3),
                 control_us: us(t0, t3),
             },
         }

@@ -202,6 +202,10 @@ pub struct Summary {
     pub cycle_us: CycleStats,
     /// Supervisor + OTG per cycle [µs].
     pub otg_us: CycleStats,
+    /// The controller's model update per cycle [µs].
+    pub model_us: CycleStats,
+    /// The controller's QP (assembly + solve) per cycle [µs].
+    pub qp_us: CycleStats,
     /// Plant step per cycle [µs] (not part of the budget).
     pub plant_us: CycleStats,
     /// Vision simulation per cycle [µs] (not part of the budget).
@@ -279,6 +283,8 @@ impl Summary {
             safety_events: Vec::new(),
             cycle_us: CycleStats::default(),
             otg_us: CycleStats::default(),
+            model_us: CycleStats::default(),
+            qp_us: CycleStats::default(),
             plant_us: CycleStats::default(),
             vision_us: CycleStats::default(),
         };
@@ -418,6 +424,8 @@ impl Summary {
         s.otg_us = CycleStats::of(&col(|r| {
             r.control.times.supervisor_us + r.control.times.otg_us
         }));
+        s.model_us = CycleStats::of(&col(|r| r.control.times.model_us));
+        s.qp_us = CycleStats::of(&col(|r| r.control.times.qp_us));
         s.plant_us = CycleStats::of(&col(|r| r.plant_us));
         s.vision_us = CycleStats::of(&col(|r| r.vision_us));
         s
