@@ -28,13 +28,16 @@ fn setup() -> (Scenario, Vec<ReplayCycle>, [f64; 7]) {
     (sc, cycles, q0)
 }
 
+/// A stage's duration in one cycle's times [µs].
+type Stage = fn(&ControlTimes) -> f64;
+
 fn print_stages(times: &[ControlTimes]) {
     println!(
         "\nper-stage durations over the {} cycles criterion ran (warm-up included):",
         times.len()
     );
     println!("| stage | mean µs | p99 µs | p99.9 µs | max µs |\n|---|---|---|---|---|");
-    let stages: [(&str, fn(&ControlTimes) -> f64); 5] = [
+    let stages: [(&str, Stage); 5] = [
         ("supervisor", |t| t.supervisor_us),
         ("Cartesian OTG", |t| t.otg_us),
         ("model update", |t| t.model_us),

@@ -72,3 +72,60 @@ fn the_control_part_does_not_allocate() {
         "controller: {osc_allocations} allocations in {clarabel_cycles} clarabel solves"
     );
 }
+
+/// Counts the heap operations of every control cycle in the real-time control thread.
+struct CountingHook {
+    /// (allocations, heap operations) per cycle, reserved at set-up.
+    counts: Vec<(usize, usize)>,
+}
+
+impl otg_servo::servo::realtime::CycleHook for CountingHook {
+    fn around(&mut self, cycle: &mut dyn FnMut()) {
+        let ((), c) = alloc_support::count(cycle);
+        self.counts.push((c.allocations, c.heap_operations()));
+    }
+}
+
+#[test]
+fn the_real_time_control_thread_does_not_allocate() {
+    use otg_servo::servo::realtime::{RealtimeConfig, run_with};
+    let mut sc = servo_support::scenario("smoke");
+    sc.duration = 1.0;
+    sc.faults.clear();
+    let config = RealtimeConfig {
+        duration: sc.duration,
+        measurements_after: None,
+        timeout: 30.0,
+    };
+    let hook = CountingHook {
+        counts: Vec::with_capacity(40_000),
+    };
+    let (run, hook) = run_with(&sc, &config, hook).expect("real-time run");
+    let n = hook.counts.len();
+    println!(
+        "real time: {n} control cycles ({} overruns, {} missed commands, {} received \
+         measurements), heap operations of the first 10: {:?}",
+        run.overruns,
+        run.missed_commands,
+        run.received,
+        &hook.counts[..10.min(n)]
+    );
+    // One hook call per control cycle, and the reports follow the same cycles.
+    assert_eq!(n, run.lateness_us.len());
+    assert!(n >= 100 && run.reports.len() + 1 >= n);
+    assert!(run.received > 0, "no measurement reached the controller");
+    let (mut clarabel_cycles, mut clarabel_allocations) = (0, 0);
+    for (k, (r, (allocations, operations))) in run.reports.iter().zip(&hook.counts).enumerate() {
+        if k < 10 {
+            continue;
+        }
+        if r.control.qp_path == QpPath::Clarabel {
+            clarabel_cycles += 1;
+            clarabel_allocations += allocations;
+            assert!(*allocations <= 1, "cycle {k}: {allocations} allocations");
+        } else {
+            assert_eq!(*operations, 0, "cycle {k}: {operations} heap operations");
+        }
+    }
+    println!("{clarabel_allocations} allocations in {clarabel_cycles} clarabel cycles");
+}

@@ -1,53 +1,63 @@
 #![cfg(feature = "vision")]
-//! Real-time mode (real threads, wall-clock pacing): a stalled vision thread triggers the
-//! watchdog, and tracking resumes when it comes back.
+//! Real-time mode (real threads, wall-clock pacing; controller, robot and vision each in a
+//! thread of their own): a stalled vision thread triggers the watchdog, and tracking resumes
+//! when it comes back.
+//!
+//! Robust under load without weakening the assertions: the run does not end at a fixed wall
+//! time but once the controller has received enough measurements captured after the stall
+//! (with a generous timeout), and the watchdog is checked against the measurements that
+//! actually arrived, not against the nominal frame rate.
 
 mod servo_support;
 
-use otg_servo::servo::{CycleStats, FaultKind, FaultSpec, realtime};
+use otg_servo::servo::realtime::{self, RealtimeConfig};
+use otg_servo::servo::{CycleReport, FaultKind, FaultSpec, VisionEvent};
 use otg_servo::target::{FaultReason, Verdict};
+
+const STALL: (f64, f64) = (0.6, 0.8);
+
+fn stale(r: &CycleReport) -> bool {
+    r.control.command.verdict == Verdict::Safe(FaultReason::Stale)
+}
 
 #[test]
 fn a_stalled_vision_thread_triggers_the_watchdog() {
     let mut sc = servo_support::scenario("smoke");
     sc.faults = vec![FaultSpec {
         kind: FaultKind::Stall,
-        start: 0.6,
-        end: 0.8,
+        start: STALL.0,
+        end: STALL.1,
     }];
     sc.duration = 1.2;
-    let run = realtime::run(&sc, sc.cycles()).expect("real-time run");
-    let latency = CycleStats::of(&run.control_latency_us);
+    let config = RealtimeConfig {
+        duration: sc.duration,
+        measurements_after: Some((STALL.1, 20)),
+        timeout: 60.0,
+    };
+    let run = realtime::run(&sc, &config).expect("real-time run");
+    let (late, resp) = (run.lateness(), run.response());
     println!(
-        "real time: {} cycles, {} control overruns (worst {:.0} µs past T), {} plant overruns, \
-         control latency µs mean {:.1} p99 {:.1} p99.9 {:.1} max {:.1}, {} measurements",
-        run.reports.len(),
+        "real time: {} control cycles, {} robot ticks, {} control overruns (lateness µs mean \
+         {:.1} p99 {:.1} p99.9 {:.1} max {:.1}), response µs mean {:.1} p99 {:.1} max {:.1}, \
+         {} missed commands, {} late robot ticks, {} skipped states, {} measurements published, \
+         {} received, timed out: {}",
+        run.lateness_us.len(),
+        run.ticks,
         run.overruns,
-        run.max_lateness_us,
-        run.plant_overruns,
-        latency.mean,
-        latency.p99,
-        latency.p999,
-        latency.max,
-        run.published
+        late.mean,
+        late.p99,
+        late.p999,
+        late.max,
+        resp.mean,
+        resp.p99,
+        resp.max,
+        run.missed_commands,
+        run.late_ticks,
+        run.skipped_states,
+        run.published,
+        run.received,
+        run.timed_out
     );
-    assert_eq!(run.control_latency_us.len(), run.reports.len());
-    assert!(run.overruns <= run.reports.len());
-    assert_eq!(
-        run.overruns,
-        run.control_latency_us.iter().filter(|l| **l > 1e3).count()
-    );
-    for r in run
-        .reports
-        .iter()
-        .filter(|r| r.vision != otg_servo::servo::VisionEvent::None)
-        .take(3)
-    {
-        println!(
-            "at {:.4} s: {:?} measurement {:?}",
-            r.time, r.vision, r.measurement
-        );
-    }
     let mut last = None;
     for r in &run.reports {
         let v = r.control.command.verdict;
@@ -56,40 +66,83 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
             last = Some(v);
         }
     }
-    assert_eq!(run.reports.len(), 1200);
-    assert!(run.published > 30, "{} measurements", run.published);
+    // The run ended on its conditions, not on the timeout.
+    assert!(!run.timed_out, "no 20 measurements after the stall in 60 s");
+    let last_time = run.reports.last().expect("reports").time;
+    assert!(last_time >= sc.duration - 2e-3, "ended at {last_time} s");
+    // Bookkeeping of the pacing is consistent.
+    let n = run.lateness_us.len();
+    assert_eq!(run.response_us.len(), n);
+    assert!(run.reports.len() + 1 >= n && run.reports.len() <= n);
+    assert_eq!(
+        run.overruns,
+        run.lateness_us.iter().filter(|l| **l > 0.0).count()
+    );
+    assert!(run.response_us.iter().all(|r| *r >= 0.0));
+    let mut gaps = 0;
+    for w in run.reports.windows(2) {
+        assert!(w[1].cycle > w[0].cycle && w[1].time >= w[0].time);
+        gaps += w[1].cycle - w[0].cycle - 1;
+    }
+    assert!(gaps <= run.skipped_states);
+    assert!(run.ticks as u64 > run.reports.last().expect("reports").cycle);
+    assert!(run.missed_commands <= run.ticks);
+    assert!(run.received <= run.published && run.received >= 20);
     // Tracking before the stall.
-    let tracking_before = run
-        .reports
-        .iter()
-        .any(|r| r.time < 0.6 && matches!(r.control.command.verdict, Verdict::Tracking));
-    assert!(tracking_before, "never tracked before the stall");
-    // The watchdog fires: stale, not before the stall, and within the watchdog timeout after
-    // the last frame that was delivered, plus the worst control latency of the run (wall-clock
-    // control time: a late cycle delays the check by its lateness, no more).
-    let stale = run
-        .reports
-        .iter()
-        .find(|r| r.control.command.verdict == Verdict::Safe(FaultReason::Stale))
-        .expect("the watchdog fired");
-    assert!(stale.time >= 0.6, "stale at {} s", stale.time);
-    let last_arrival_before = run
-        .reports
-        .iter()
-        .filter(|r| r.time < stale.time && r.vision != otg_servo::servo::VisionEvent::None)
-        .map(|r| r.time)
-        .fold(0.0, f64::max);
     assert!(
-        stale.time - last_arrival_before
-            <= sc.supervisor.watchdog_timeout + latency.max * 1e-6 + 2e-3,
-        "stale at {} s, last measurement at {} s",
-        stale.time,
-        last_arrival_before
+        run.reports
+            .iter()
+            .any(|r| r.time < STALL.0 && r.control.command.verdict == Verdict::Tracking),
+        "never tracked before the stall"
+    );
+    // The watchdog, checked on the arrivals that actually happened (the supervisor's clock
+    // is the control clock, and a measurement arrives in the cycle that reports it): every
+    // switch to `Stale` comes more than the watchdog timeout after the last arrival, and the
+    // cycle before it was still within the timeout (it fires in the first cycle it may).
+    let timeout = sc.supervisor.watchdog_timeout;
+    let mut switches = Vec::new();
+    let mut last_arrival = None;
+    for (i, r) in run.reports.iter().enumerate() {
+        if stale(r) && !(i > 0 && stale(&run.reports[i - 1])) {
+            let arrival = last_arrival.expect("a measurement before the watchdog fired");
+            let gap = r.time - arrival;
+            assert!(
+                gap > timeout - 1e-6,
+                "stale at {} s only {gap} s after a measurement",
+                r.time
+            );
+            let prev = &run.reports[i - 1];
+            assert!(
+                prev.time - arrival <= timeout + 1e-6,
+                "stale only at {} s; the cycle at {} s already saw a {} s gap",
+                r.time,
+                prev.time,
+                prev.time - arrival
+            );
+            switches.push(r.time);
+        }
+        if r.vision != VisionEvent::None {
+            last_arrival = Some(r.time);
+        }
+    }
+    // The stall itself (the vision thread sleeps 0.2 s, 4× the timeout): the watchdog fires
+    // after its start and before the first measurement after it.
+    let back = run
+        .reports
+        .iter()
+        .find(|r| r.time >= STALL.1 && r.vision != VisionEvent::None)
+        .expect("measurements after the stall")
+        .time;
+    assert!(
+        switches.iter().any(|t| *t >= STALL.0 && *t < back),
+        "the watchdog did not fire between {} s and {back} s (switches at {switches:?})",
+        STALL.0
     );
     // The vision thread comes back and tracking resumes.
-    let resumed = run
-        .reports
-        .iter()
-        .any(|r| r.time > 0.8 && matches!(r.control.command.verdict, Verdict::Tracking));
-    assert!(resumed, "tracking did not resume after the stall");
+    assert!(
+        run.reports
+            .iter()
+            .any(|r| r.time > STALL.1 && r.control.command.verdict == Verdict::Tracking),
+        "tracking did not resume after the stall"
+    );
 }

@@ -265,9 +265,19 @@ fn chart(path: &Path, title: &str, panels: &[(&str, Vec<Series<'_>>)]) -> anyhow
             .x_label_area_size(30)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))?;
+        // Enough decimals for the tick spacing (plotters puts about 10 labels on an axis), so
+        // that a panel of tiny values does not print "0.0" on every tick.
+        let spacing = ((y1 - y0) + 2.0 * pad) / 10.0;
+        let decimals = if spacing.is_finite() && spacing > 0.0 {
+            ((-spacing.log10()).ceil().max(0.0) as usize + 1).min(9)
+        } else {
+            1
+        };
+        let label = |v: &f64| format!("{v:.decimals$}");
         ch.configure_mesh()
             .x_desc("t [s]")
             .y_desc(*ylabel)
+            .y_label_formatter(&label)
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
         for (name, color, pts) in series {
@@ -415,22 +425,24 @@ fn plots(
         if let Some(first) = reports.first() {
             let r0 = first.tool_orientation;
             panels.push((
-                "orientation: angle from start [rad]",
+                "orientation: angle from start [mrad]",
                 vec![
                     (
                         "target",
                         RED,
-                        pick(win, &|r| r.control.orientation_target.angle_to(&r0)),
+                        pick(win, &|r| r.control.orientation_target.angle_to(&r0) * 1e3),
                     ),
                     (
                         "OTG",
                         BLUE,
-                        pick(win, &|r| r.control.reference.pose.rotation.angle_to(&r0)),
+                        pick(win, &|r| {
+                            r.control.reference.pose.rotation.angle_to(&r0) * 1e3
+                        }),
                     ),
                     (
                         "tool",
                         GREEN,
-                        pick(win, &|r| r.tool_orientation.angle_to(&r0)),
+                        pick(win, &|r| r.tool_orientation.angle_to(&r0) * 1e3),
                     ),
                 ],
             ));

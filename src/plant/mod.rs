@@ -61,6 +61,11 @@
 //!   a cycle was missed (FRI reports its communication quality), [`StepStatus::Fault`] when the
 //!   robot left command mode; the servo loop then switches to its safe state.
 //!
+//! Across threads, the same contract is a pair of latest-value mailboxes: the interface's thread
+//! publishes each state packet and takes the newest torque command, the control thread answers
+//! each packet; `servo::realtime` runs the controller that way against a simulated robot thread
+//! (a [`RapierPlant`] paced on the wall clock) and documents where a real interface replaces it.
+//!
 //! The hot calls of a hardware interface keep the same discipline as the controller: no
 //! allocation, locking, logging or formatting; the network buffers are sized at connection time.
 //! [`RapierPlant`] is a simulator and does not meet that discipline itself (rapier allocates in its

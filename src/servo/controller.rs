@@ -18,7 +18,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use super::scenario::{DOF, Scenario, ServoError};
 use crate::Real;
 use crate::model::{Data, FrameId, Model, ReferenceFrame, compute_frame_jacobian, frame_placement};
-use crate::osc::{JointState, Osc, OscStatus};
+use crate::osc::{JointState, Osc, OscStatus, QpPath};
 use crate::otg::cartesian::{CartesianOtg, CartesianOtgConfig, orientation_from_coordinates};
 use crate::otg::{CartesianReference, OtgStatus, Synchronization};
 use crate::target::{MotionState, Supervisor, TargetCommand, Verdict};
@@ -64,6 +64,8 @@ pub struct ControlOutput {
     pub otg_time: Real,
     /// Controller outcome.
     pub osc_status: OscStatus,
+    /// How the controller's QP was solved this cycle.
+    pub qp_path: QpPath,
     /// Joint torques [N·m].
     pub tau: [Real; DOF],
     /// Smallest pair distance the controller saw [m] (∞ if none within its influence distance).
@@ -314,6 +316,7 @@ impl ServoController {
             otg_duration: o.duration(),
             otg_time: o.time,
             osc_status,
+            qp_path: self.osc.report().path,
             tau,
             min_distance: self.osc.report().min_distance,
             times: ControlTimes {

@@ -14,8 +14,11 @@
 //! * [`Simulation`]: simulated-time mode, as fast as possible and deterministic (two runs give
 //!   bit-identical [`CycleReport`]s once the wall-clock durations are removed,
 //!   [`CycleReport::without_times`]).
-//! * [`realtime`]: real-time mode — the loop paced on the wall clock in a dedicated thread, the
-//!   vision in its own thread behind a wait-free mailbox, overruns counted.
+//! * [`realtime`]: real-time mode — the controller, the (simulated) robot and the vision each
+//!   in a thread of their own, joined by wait-free mailboxes the way a controller is joined to
+//!   a 1 kHz robot interface: the robot thread paces everything on the wall clock, the control
+//!   thread answers each state packet with torques; overruns, missed commands and per-cycle
+//!   lateness are reported, and the control thread's cycle does not allocate.
 //! * [`Summary`]: the figures of a run (`summary.json`).
 //!
 //! # One cycle (simulated time, period T)

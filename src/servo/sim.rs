@@ -8,9 +8,8 @@ use nalgebra::{Isometry3, Point3, Rotation3, SVector, UnitQuaternion, Vector3};
 
 use super::controller::{ServoController, inverse_kinematics, tool_pose};
 use super::human::BallMotion;
-use super::realtime::ExternalVision;
 use super::report::{CycleReport, VisionEvent};
-use super::scenario::{DOF, FaultKind, Scenario, ServoError};
+use super::scenario::{DOF, FaultKind, FaultSpec, Scenario, ServoError};
 use crate::Real;
 use crate::model::{Data, FrameId, Model, forward_kinematics, frame_placement};
 use crate::osc::JointState;
@@ -25,6 +24,102 @@ use crate::vision::{Camera, TargetMeasurement};
 /// Where an occluder waits while it covers nothing [m].
 const PARKED: [Real; 3] = [0.0, 0.0, -50.0];
 
+/// The scripted scene around the robot, shared by both modes: the human's ball, the occluders
+/// that the fault schedule moves in front of the cameras, and the cameras' lines of sight to
+/// the ball through the plant's scene.
+pub(super) struct SceneDriver {
+    pub(super) human: BallMotion,
+    faults: Vec<FaultSpec>,
+    /// Occluder in front of each camera (left, right).
+    occluders: [OccluderId; 2],
+    /// Camera poses (left, right), base frame.
+    cameras: [Isometry3<Real>; 2],
+}
+
+impl SceneDriver {
+    /// Whether a fault of a kind `pred` accepts is active at `t` [s].
+    pub(super) fn fault_active(&self, t: Real, pred: impl Fn(FaultKind) -> bool) -> bool {
+        self.faults.iter().any(|f| pred(f.kind) && f.active(t))
+    }
+
+    /// Puts a hand in front of each camera covered at `t` [s], parks the others.
+    pub(super) fn place_occluders(&self, plant: &mut RapierPlant<DOF>, t: Real) {
+        for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
+            let covered = self.fault_active(t, |k| k == FaultKind::CoverCamera(cam));
+            let pose = if covered {
+                self.cameras[c] * Isometry3::translation(0.0, 0.0, 0.05)
+            } else {
+                Isometry3::translation(PARKED[0], PARKED[1], PARKED[2])
+            };
+            plant.set_occluder_pose(self.occluders[c], &pose);
+        }
+    }
+
+    /// Which cameras (left, right) an occluder hides the ball `ball` [m] from.
+    pub(super) fn covered(&self, plant: &RapierPlant<DOF>, ball: &Vector3<Real>) -> [bool; 2] {
+        let b = Point3::from(*ball);
+        std::array::from_fn(|c| {
+            let eye = Point3::from(self.cameras[c].translation.vector);
+            matches!(plant.line_of_sight(&eye, &b), Sight::Occluder { .. })
+        })
+    }
+}
+
+/// Every stage of `scenario` but the vision: inverse kinematics to the start position, the
+/// plant with the obstacles, the ball and the camera occluders, the scene driver, the
+/// controller. Set-up time.
+pub(super) struct LoopParts {
+    pub(super) controller: ServoController,
+    pub(super) plant: RapierPlant<DOF>,
+    pub(super) scene: SceneDriver,
+    pub(super) model: Model,
+    pub(super) tool: FrameId,
+    pub(super) q0: [Real; DOF],
+}
+
+impl LoopParts {
+    pub(super) fn new(scenario: &Scenario) -> Result<Self, ServoError> {
+        let model = scenario.model.clone();
+        let tool = model.frame_id(&scenario.osc.tool_frame)?;
+        let start = scenario.supervisor.initial_state.position;
+        let q0 = inverse_kinematics(&model, tool, &scenario.q_seed, &start)?;
+        let start_pose = tool_pose(&model, tool, &q0)?;
+        let controller = ServoController::new(scenario, &start_pose, &q0)?;
+        let qv = SVector::<Real, DOF>::from(q0);
+        let mut plant = RapierPlant::new(&model, scenario.plant, &qv, &SVector::zeros())?;
+        for o in &scenario.obstacles {
+            plant.add_obstacle(o.shape.clone(), &o.pose)?;
+        }
+        let ball0 = Vector3::from(scenario.ball.center);
+        plant.set_ball(
+            ball_radius(scenario),
+            &Isometry3::translation(ball0.x, ball0.y, ball0.z),
+        )?;
+        let rig = scenario.vision.rig;
+        let cameras = [rig.left.base_from_camera, rig.right.base_from_camera];
+        let parked = Isometry3::translation(PARKED[0], PARKED[1], PARKED[2]);
+        let hand = rapier3d_f64::prelude::SharedShape::cuboid(0.06, 0.06, 0.02);
+        let occluders = [
+            plant.add_occluder(hand.clone(), &parked)?,
+            plant.add_occluder(hand, &parked)?,
+        ];
+        let scene = SceneDriver {
+            human: BallMotion::new(&scenario.ball, scenario.duration),
+            faults: scenario.faults.clone(),
+            occluders,
+            cameras,
+        };
+        Ok(Self {
+            controller,
+            plant,
+            scene,
+            model,
+            tool,
+            q0,
+        })
+    }
+}
+
 /// The whole simulated experiment of a scenario, stepped one control cycle at a time.
 pub struct Simulation {
     period: Real,
@@ -34,18 +129,13 @@ pub struct Simulation {
     plant: RapierPlant<DOF>,
     #[cfg(feature = "vision")]
     vision: SimulatedVision,
-    human: BallMotion,
-    faults: Vec<super::scenario::FaultSpec>,
-    /// Occluder in front of each camera (left, right), and the camera centres.
-    occluders: [OccluderId; 2],
-    cameras: [Isometry3<Real>; 2],
+    scene: SceneDriver,
     latest: Option<TargetMeasurement>,
     joint: JointState,
     model: Model,
     data: Data,
     tool: FrameId,
     start_q: [Real; DOF],
-    external: Option<ExternalVision>,
 }
 
 /// The simulated vision stage of `scenario`: the synthetic rig, a colour model learned from
@@ -75,33 +165,16 @@ impl Simulation {
     /// # Errors
     /// Any stage's set-up error.
     pub fn new(scenario: &Scenario) -> Result<Self, ServoError> {
-        let model = scenario.model.clone();
-        let tool = model.frame_id(&scenario.osc.tool_frame)?;
-        let start = scenario.supervisor.initial_state.position;
-        let q0 = inverse_kinematics(&model, tool, &scenario.q_seed, &start)?;
-        let start_pose = tool_pose(&model, tool, &q0)?;
-        let controller = ServoController::new(scenario, &start_pose, &q0)?;
-        let qv = SVector::<Real, DOF>::from(q0);
-        let mut plant = RapierPlant::new(&model, scenario.plant, &qv, &SVector::zeros())?;
-        for o in &scenario.obstacles {
-            plant.add_obstacle(o.shape.clone(), &o.pose)?;
-        }
-        let ball0 = Vector3::from(scenario.ball.center);
-        plant.set_ball(
-            ball_radius(scenario),
-            &Isometry3::translation(ball0.x, ball0.y, ball0.z),
-        )?;
-        let rig = scenario.vision.rig;
-        let cameras = [rig.left.base_from_camera, rig.right.base_from_camera];
-        let parked = Isometry3::translation(PARKED[0], PARKED[1], PARKED[2]);
-        let hand = rapier3d_f64::prelude::SharedShape::cuboid(0.06, 0.06, 0.02);
-        let occluders = [
-            plant.add_occluder(hand.clone(), &parked)?,
-            plant.add_occluder(hand, &parked)?,
-        ];
+        let LoopParts {
+            controller,
+            plant,
+            scene,
+            model,
+            tool,
+            q0,
+        } = LoopParts::new(scenario)?;
         #[cfg(feature = "vision")]
         let vision = build_vision(scenario)?;
-        let human = BallMotion::new(&scenario.ball, scenario.duration);
         let data = Data::new(&model);
         Ok(Self {
             period: scenario.supervisor.cycle_time,
@@ -111,23 +184,14 @@ impl Simulation {
             plant,
             #[cfg(feature = "vision")]
             vision,
-            human,
-            faults: scenario.faults.clone(),
-            occluders,
-            cameras,
+            scene,
             latest: None,
             joint: JointState::at_rest(&q0),
             model,
             data,
             tool,
             start_q: q0,
-            external: None,
         })
-    }
-
-    /// Takes measurements from a vision thread instead of the inline simulated vision.
-    pub(super) fn set_external_vision(&mut self, external: ExternalVision) {
-        self.external = Some(external);
     }
 
     /// Number of cycles of the scenario.
@@ -157,11 +221,7 @@ impl Simulation {
 
     /// The ball script.
     pub fn human(&self) -> &BallMotion {
-        &self.human
-    }
-
-    fn fault_active(&self, t: Real, pred: impl Fn(FaultKind) -> bool) -> bool {
-        self.faults.iter().any(|f| pred(f.kind) && f.active(t))
+        &self.scene.human
     }
 
     /// One control cycle: vision, control part, plant step. Returns its report, or `None` once
@@ -201,39 +261,19 @@ impl Simulation {
         let m = self.plant.measurement();
         self.joint.q.copy_from(&m.q);
         self.joint.v.copy_from(&m.v);
-        let (ball, ball_velocity) = self.human.state(t);
+        let (ball, ball_velocity) = self.scene.human.state(t);
         // Occluders: a hand in front of each covered camera.
-        for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
-            let covered = self.fault_active(t, |k| k == FaultKind::CoverCamera(cam));
-            let pose = if covered {
-                self.cameras[c] * Isometry3::translation(0.0, 0.0, 0.05)
-            } else {
-                Isometry3::translation(PARKED[0], PARKED[1], PARKED[2])
-            };
-            self.plant.set_occluder_pose(self.occluders[c], &pose);
-        }
+        self.scene.place_occluders(&mut self.plant, t);
         // Vision.
         let tv = Instant::now();
-        let stalled = self.fault_active(t, |k| k == FaultKind::Stall);
+        let stalled = self.scene.fault_active(t, |k| k == FaultKind::Stall);
         let mut event = VisionEvent::None;
-        if let Some(ext) = &mut self.external {
-            ext.ball.publish(ball);
-            if let Some(Some(meas)) = ext.measurements.take_fresh() {
-                event = if meas.valid {
-                    VisionEvent::Valid
-                } else {
-                    VisionEvent::Invalid
-                };
-                self.latest = Some(meas);
-            }
-        }
         #[cfg(feature = "vision")]
-        if self.external.is_none() {
+        {
             if self.vision.rig().next_capture_time() <= t {
-                let b = Point3::from(ball);
+                let covered = self.scene.covered(&self.plant, &ball);
                 for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
-                    let eye = Point3::from(self.cameras[c].translation.vector);
-                    if let Sight::Occluder { .. } = self.plant.line_of_sight(&eye, &b) {
+                    if covered[c] {
                         self.vision
                             .rig_mut()
                             .inject(Fault::CoveredCamera { camera: cam });
@@ -252,7 +292,7 @@ impl Simulation {
             }
         }
         #[cfg(not(feature = "vision"))]
-        let _ = (stalled, Point3::<Real>::origin(), Sight::Clear);
+        let _ = stalled;
         let vision_us = tv.elapsed().as_secs_f64() * 1e6;
         // Control part.
         let control = self.controller.cycle(t, self.latest.as_ref(), &self.joint);
