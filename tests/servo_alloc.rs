@@ -90,7 +90,7 @@ impl otg_servo::servo::realtime::CycleHook for CountingHook {
 fn the_real_time_control_thread_does_not_allocate() {
     use otg_servo::servo::realtime::{RealtimeConfig, run_with};
     let mut sc = servo_support::scenario("smoke");
-    sc.duration = 1.0;
+    sc.duration = 2.0;
     sc.faults.clear();
     let config = RealtimeConfig {
         duration: sc.duration,
