@@ -43,5 +43,7 @@ mod sim;
 pub use controller::{ControlOutput, ControlTimes, ServoController, inverse_kinematics, tool_pose};
 pub use human::{BallMotion, BallMotionSpec, HumanError, Segment, SegmentKind};
 pub use report::{CycleReport, CycleStats, SafetyEvent, Summary, VisionEvent};
-pub use scenario::{DOF, FaultKind, FaultSpec, OrientationSpec, Scenario, ServoError, VisionSpec};
+pub use scenario::{
+    DOF, FaultKind, FaultSpec, OcclusionModel, OrientationSpec, Scenario, ServoError, VisionSpec,
+};
 pub use sim::{PendingCycle, ReplayCycle, Simulation};

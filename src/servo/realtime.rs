@@ -8,7 +8,7 @@
 //!  (paced: tick k at k·T on the wall    (waits for state k, runs the control     (tick k+1 applies
 //!   clock, steps the rapier plant,       part, answers before tick k+1)           τ_k, steps, sends
 //!   sends state k)                              ▲                                 state k+1)
-//!        │ SceneView { ball, covered cameras }  │ TargetMeasurement (newest)
+//!        │ SceneView { ball, sight per camera }  │ TargetMeasurement (newest)
 //!        └──────────────────────────────► vision (renders + tracks at 60 Hz on the wall clock)
 //! ```
 //!
@@ -50,8 +50,10 @@
 //! # Vision
 //!
 //! The vision thread renders and tracks the synthetic rig on the wall clock (capture times =
-//! wall time since the start), with the ball where the robot thread last placed it and the
-//! cameras that the robot's scene says are covered. A
+//! wall time since the start), with the ball where the robot thread last placed it and what the
+//! robot's scene says each camera sees of it (covered by a hand; with
+//! [`OcclusionModel::Scene`](super::OcclusionModel::Scene) also partly hidden by the robot or an
+//! obstacle). A
 //! [`FaultKind::Stall`](super::FaultKind::Stall) blocks this thread for real (it sleeps through
 //! the interval), so the supervisor's watchdog must catch it.
 
@@ -63,7 +65,7 @@ use nalgebra::{SVector, Vector3};
 use super::controller::{ControlOutput, ServoController};
 use super::report::{CycleReport, CycleStats, VisionEvent};
 use super::scenario::{DOF, Scenario, ServoError};
-use super::sim::{LoopParts, SceneDriver};
+use super::sim::{CameraSight, LoopParts, SceneDriver};
 use crate::Real;
 use crate::model::{Data, FrameId, Model, forward_kinematics, frame_placement};
 use crate::osc::JointState;
@@ -96,8 +98,8 @@ pub struct TorqueCommand {
 struct SceneView {
     /// True ball position, base frame [m].
     ball: Vector3<Real>,
-    /// Cameras (left, right) an occluder hides the ball from.
-    covered: [bool; 2],
+    /// What each camera (left, right) sees of the ball.
+    sights: [CameraSight; 2],
 }
 
 /// How long a real-time run lasts.
@@ -281,7 +283,7 @@ pub fn run_with<H: CycleHook>(
     let (command_tx, command_rx) = mailbox::<Option<TorqueCommand>>(None);
     let (scene_tx, scene_rx) = mailbox::<SceneView>(SceneView {
         ball: Vector3::from(scenario.ball.center),
-        covered: [false; 2],
+        sights: [CameraSight::Clear; 2],
     });
     let (meas_tx, meas_rx) = mailbox::<Option<TargetMeasurement>>(None);
     let stop = AtomicBool::new(false);
@@ -517,7 +519,7 @@ fn robot_loop(
             let (ball, ball_velocity) = scene.human.state(t);
             view.publish(SceneView {
                 ball,
-                covered: scene.covered(plant, &ball),
+                sights: scene.sights(plant, &ball),
             });
             state.publish(Some(StatePacket {
                 seq: k,
@@ -582,7 +584,6 @@ fn vision_loop(
     mut scene: MailboxReader<SceneView>,
 ) {
     use super::scenario::FaultKind;
-    use crate::vision::{Camera, Fault};
     while !stop.load(Ordering::Acquire) {
         let now = epoch.elapsed().as_secs_f64();
         if let Some(f) = faults
@@ -595,13 +596,7 @@ fn vision_loop(
         }
         let view = scene.latest();
         if vision.rig().next_capture_time() <= now {
-            for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
-                if view.covered[c] {
-                    vision
-                        .rig_mut()
-                        .inject(Fault::CoveredCamera { camera: cam });
-                }
-            }
+            super::sim::inject_sights(vision.rig_mut(), &view.sights);
         }
         match vision.step(now, nalgebra::Point3::from(view.ball)) {
             Ok(Some(m)) => {

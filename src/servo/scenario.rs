@@ -157,6 +157,24 @@ pub struct VisionSpec {
     pub tracker: TrackerConfig,
     /// Simulated tracker run time [s].
     pub processing_latency: Real,
+    /// What can hide the ball from a camera (`vision.occlusion`).
+    pub occlusion: OcclusionModel,
+}
+
+/// What can hide the ball from a camera in a simulated scenario (`[vision] occlusion`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OcclusionModel {
+    /// `"occluders"` (default): only the hands of the fault schedule's `cover_camera` faults,
+    /// tested on the ray from the camera centre to the ball centre (a hit covers the camera).
+    #[default]
+    Occluders,
+    /// `"scene"`: also the robot's links and the obstacles, tested on rays to the ball centre
+    /// and to 8 points of its silhouette; the hidden share is rendered as a partial occlusion
+    /// (`vision::Fault::PartialOcclusion`) from the side the hidden rays lie on. With the
+    /// flange as the tracked point (the shipped scenarios) the wrist hides most of the ball
+    /// whenever tracking is good, so this needs a tool frame ahead of the flange.
+    Scene,
 }
 
 /// The tool orientation of a scenario (`[orientation]`): limits B of the orientation DOFs of the
@@ -387,6 +405,8 @@ struct RawVision {
     ball_radius: Real,
     #[serde(default = "default_seed")]
     seed: u64,
+    #[serde(default)]
+    occlusion: OcclusionModel,
 }
 
 impl Default for RawVision {
@@ -398,6 +418,7 @@ impl Default for RawVision {
             processing_latency: default_processing(),
             ball_radius: default_ball_radius(),
             seed: default_seed(),
+            occlusion: OcclusionModel::default(),
         }
     }
 }
@@ -593,6 +614,7 @@ impl Scenario {
                 ..TrackerConfig::default()
             },
             processing_latency,
+            occlusion: v.occlusion,
         };
         let orientation = raw.orientation.validate()?;
         let ball = raw.ball.validate()?;

@@ -9,15 +9,15 @@ use nalgebra::{Isometry3, Point3, Rotation3, SVector, UnitQuaternion, Vector3};
 use super::controller::{ServoController, inverse_kinematics, tool_pose};
 use super::human::BallMotion;
 use super::report::{CycleReport, VisionEvent};
-use super::scenario::{DOF, FaultKind, FaultSpec, Scenario, ServoError};
+use super::scenario::{DOF, FaultKind, FaultSpec, OcclusionModel, Scenario, ServoError};
 use crate::Real;
 use crate::model::{Data, FrameId, Model, forward_kinematics, frame_placement};
 use crate::osc::JointState;
 use crate::plant::{OccluderId, Plant, RapierPlant, Sight};
 #[cfg(feature = "vision")]
 use crate::vision::{
-    BallTracker, ColorModel, ColorModelParams, Fault, SimulatedVision, StereoFrame, StereoSource,
-    SyntheticRig,
+    BallTracker, Cameras, ColorModel, ColorModelParams, Fault, SimulatedVision, StereoFrame,
+    StereoSource, SyntheticRig,
 };
 use crate::vision::{Camera, TargetMeasurement};
 
@@ -34,6 +34,9 @@ pub(super) struct SceneDriver {
     occluders: [OccluderId; 2],
     /// Camera poses (left, right), base frame.
     cameras: [Isometry3<Real>; 2],
+    /// What can hide the ball, and its radius [m].
+    occlusion: OcclusionModel,
+    ball_radius: Real,
 }
 
 impl SceneDriver {
@@ -55,13 +58,116 @@ impl SceneDriver {
         }
     }
 
-    /// Which cameras (left, right) an occluder hides the ball `ball` [m] from.
-    pub(super) fn covered(&self, plant: &RapierPlant<DOF>, ball: &Vector3<Real>) -> [bool; 2] {
-        let b = Point3::from(*ball);
-        std::array::from_fn(|c| {
-            let eye = Point3::from(self.cameras[c].translation.vector);
-            matches!(plant.line_of_sight(&eye, &b), Sight::Occluder { .. })
-        })
+    /// What each camera (left, right) sees of the ball at `ball` [m], per the scenario's
+    /// [`OcclusionModel`].
+    pub(super) fn sights(
+        &self,
+        plant: &RapierPlant<DOF>,
+        ball: &Vector3<Real>,
+    ) -> [CameraSight; 2] {
+        std::array::from_fn(|c| self.sight(plant, c, ball))
+    }
+
+    fn sight(&self, plant: &RapierPlant<DOF>, c: usize, ball: &Vector3<Real>) -> CameraSight {
+        let cam = &self.cameras[c];
+        let eye = Point3::from(cam.translation.vector);
+        let centre = plant.line_of_sight(&eye, &Point3::from(*ball));
+        if let Sight::Occluder { .. } = centre {
+            return CameraSight::Covered;
+        }
+        if self.occlusion == OcclusionModel::Occluders {
+            return CameraSight::Clear;
+        }
+        // The centre and 8 points at 0.9 r around it, in the plane through the centre normal
+        // to the optical axis (the silhouette, for a ball small against its distance).
+        let local = cam.inverse_transform_point(&Point3::from(*ball));
+        let mut hidden = usize::from(centre != Sight::Clear);
+        let (mut dx, mut dy) = (0.0, 0.0);
+        for i in 0..8 {
+            let (sin, cos) = (i as Real * std::f64::consts::FRAC_PI_4).sin_cos();
+            let rim = Point3::new(
+                local.x + 0.9 * self.ball_radius * cos,
+                local.y + 0.9 * self.ball_radius * sin,
+                local.z,
+            );
+            if plant.line_of_sight(&eye, &(cam * rim)) != Sight::Clear {
+                hidden += 1;
+                dx += cos;
+                dy += sin;
+            }
+        }
+        if hidden == 0 {
+            CameraSight::Clear
+        } else {
+            CameraSight::Hidden {
+                fraction: hidden as Real / 9.0,
+                // Camera x, y are the image's u, v: the angle is the image-plane direction.
+                direction: dy.atan2(dx),
+            }
+        }
+    }
+}
+
+/// What one camera sees of the ball.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum CameraSight {
+    /// Nothing in the way.
+    Clear,
+    /// An occluder (a `cover_camera` fault's hand) is on the line to the ball's centre.
+    Covered,
+    /// The robot or an obstacle hides part of the ball ([`OcclusionModel::Scene`] only).
+    Hidden {
+        /// Share of the 9 sample rays that are blocked [-].
+        fraction: Real,
+        /// Image-plane direction from the ball's centre towards the hidden side [rad].
+        direction: Real,
+    },
+}
+
+/// Renders `sights` into the rig's next frame. The rig takes one fault per frame: a covered
+/// camera first (the right one if both are), else a partial occlusion of one camera, or of both
+/// (the larger share, from the left camera's side).
+#[cfg(feature = "vision")]
+pub(super) fn inject_sights(rig: &mut SyntheticRig, sights: &[CameraSight; 2]) {
+    let cams = [Camera::Left, Camera::Right];
+    let mut covered = false;
+    for (c, cam) in cams.into_iter().enumerate() {
+        if sights[c] == CameraSight::Covered {
+            rig.inject(Fault::CoveredCamera { camera: cam });
+            covered = true;
+        }
+    }
+    if covered {
+        return;
+    }
+    let partial = |cameras, fraction, direction| Fault::PartialOcclusion {
+        cameras,
+        fraction,
+        direction,
+    };
+    match *sights {
+        [
+            CameraSight::Hidden {
+                fraction: a,
+                direction,
+            },
+            CameraSight::Hidden { fraction: b, .. },
+        ] => rig.inject(partial(Cameras::Both, a.max(b), direction)),
+        [
+            CameraSight::Hidden {
+                fraction,
+                direction,
+            },
+            _,
+        ] => rig.inject(partial(Cameras::One(Camera::Left), fraction, direction)),
+        [
+            _,
+            CameraSight::Hidden {
+                fraction,
+                direction,
+            },
+        ] => rig.inject(partial(Cameras::One(Camera::Right), fraction, direction)),
+        _ => {}
     }
 }
 
@@ -108,6 +214,8 @@ impl LoopParts {
             faults: scenario.faults.clone(),
             occluders,
             cameras,
+            occlusion: scenario.vision.occlusion,
+            ball_radius: ball_radius(scenario),
         };
         Ok(Self {
             controller,
@@ -234,9 +342,9 @@ impl Simulation {
         self.step_at(t)
     }
 
-    /// As [`Self::step`], with the control clock reading `t` [s] (the real-time mode passes
-    /// the wall-clock time since its start, so that the supervisor's watchdog and latency gates
-    /// see real time even when cycles run late).
+    /// As [`Self::step`], with the control clock reading `t` [s] instead of `k·T` (e.g. a
+    /// wall-clock time; the real-time mode itself runs the stages in threads of their own, see
+    /// [`super::realtime`]).
     ///
     /// # Errors
     /// As [`Self::step`].
@@ -271,14 +379,8 @@ impl Simulation {
         #[cfg(feature = "vision")]
         {
             if self.vision.rig().next_capture_time() <= t {
-                let covered = self.scene.covered(&self.plant, &ball);
-                for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
-                    if covered[c] {
-                        self.vision
-                            .rig_mut()
-                            .inject(Fault::CoveredCamera { camera: cam });
-                    }
-                }
+                let sights = self.scene.sights(&self.plant, &ball);
+                inject_sights(self.vision.rig_mut(), &sights);
             }
             if let Some(meas) = self.vision.step(t, Point3::from(ball))?
                 && !stalled
@@ -462,5 +564,73 @@ fn ball_radius(scenario: &Scenario) -> Real {
     {
         let _ = scenario;
         0.03
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parts(occlusion: OcclusionModel) -> LoopParts {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/smoke.toml");
+        let mut sc = Scenario::load(path).expect("smoke scenario");
+        sc.vision.occlusion = occlusion;
+        LoopParts::new(&sc).expect("loop")
+    }
+
+    #[test]
+    fn the_robot_hides_a_ball_at_its_flange_only_in_the_scene_model() {
+        let scene = parts(OcclusionModel::Scene);
+        let occluders = parts(OcclusionModel::Occluders);
+        // The start pose: the ball's centre at the flange, inside the wrist.
+        let flange = tool_pose(&scene.model, scene.tool, &scene.q0)
+            .expect("pose")
+            .translation
+            .vector;
+        let hidden = scene.scene.sights(&scene.plant, &flange);
+        for s in hidden {
+            match s {
+                CameraSight::Hidden {
+                    fraction,
+                    direction,
+                } => {
+                    assert!(fraction >= 0.5, "{s:?}");
+                    assert!(direction.is_finite());
+                }
+                other => panic!("ball at the flange: {other:?}"),
+            }
+        }
+        assert_eq!(
+            occluders.scene.sights(&occluders.plant, &flange),
+            [CameraSight::Clear; 2]
+        );
+        // Between the cameras and the robot, nothing is in the way.
+        let free = Vector3::new(0.6, 0.0, 0.6);
+        assert_eq!(
+            scene.scene.sights(&scene.plant, &free),
+            [CameraSight::Clear; 2]
+        );
+    }
+
+    #[test]
+    fn a_hand_in_front_of_a_camera_covers_it_in_both_models() {
+        for occlusion in [OcclusionModel::Occluders, OcclusionModel::Scene] {
+            let mut p = parts(occlusion);
+            let mut scene = p.scene;
+            scene.faults = vec![FaultSpec {
+                kind: FaultKind::CoverCamera(Camera::Left),
+                start: 0.0,
+                end: 1.0,
+            }];
+            scene.place_occluders(&mut p.plant, 0.5);
+            let free = Vector3::new(0.6, 0.0, 0.6);
+            assert_eq!(
+                scene.sights(&p.plant, &free),
+                [CameraSight::Covered, CameraSight::Clear],
+                "{occlusion:?}"
+            );
+            scene.place_occluders(&mut p.plant, 1.5);
+            assert_eq!(scene.sights(&p.plant, &free), [CameraSight::Clear; 2]);
+        }
     }
 }
