@@ -106,8 +106,16 @@ fn paper_scenario_summary_is_within_its_bounds() {
     assert!((8.0..=8.2).contains(&back), "resumed at {back} s");
     // Cycle times are measured, not asserted against a budget (see benches/cycle.rs); they must
     // be consistent statistics.
-    for c in [s.cycle_us, s.otg_us, s.plant_us, s.vision_us] {
+    for c in [
+        s.cycle_us,
+        s.otg_us,
+        s.model_us,
+        s.qp_us,
+        s.plant_us,
+        s.vision_us,
+    ] {
         assert!(c.mean > 0.0 && c.p99 <= c.p999 && c.p999 <= c.max && c.mean <= c.max);
     }
-    assert!(s.otg_us.mean <= s.cycle_us.mean);
+    // The stages add up to at most the whole control part (they are timed inside it).
+    assert!(s.otg_us.mean + s.model_us.mean + s.qp_us.mean <= s.cycle_us.mean * (1.0 + 1e-9));
 }
