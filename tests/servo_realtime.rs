@@ -146,3 +146,45 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         "tracking did not resume after the stall"
     );
 }
+
+#[test]
+fn the_cli_runs_a_scenario_in_real_time() {
+    let out = std::env::temp_dir().join(format!("otg_servo_rt_cli_{}", std::process::id()));
+    let scenario = format!(
+        "{}/examples/scenarios/smoke.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_otg-servo"))
+        .args([
+            "run",
+            &scenario,
+            "--realtime",
+            "--no-plots",
+            "--duration",
+            "0.5",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .expect("otg-servo runs");
+    assert!(status.success());
+    let text = std::fs::read_to_string(out.join("realtime.json")).expect("realtime.json");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let cycles = json["control_cycles"].as_u64().expect("control_cycles");
+    let ticks = json["robot_ticks"].as_u64().expect("robot_ticks");
+    assert!(
+        cycles > 0 && cycles <= ticks + 1,
+        "{cycles} cycles, {ticks} ticks"
+    );
+    assert!(
+        json["lateness_us"]["max"]
+            .as_f64()
+            .expect("lateness")
+            .is_finite()
+    );
+    assert_eq!(json["timed_out"], serde_json::Value::Bool(false));
+    let summary = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");
+    let summary: serde_json::Value = serde_json::from_str(&summary).expect("json");
+    assert_eq!(summary["workspace_violations"].as_u64(), Some(0));
+    let _ = std::fs::remove_dir_all(&out);
+}

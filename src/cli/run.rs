@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use otg_servo::servo::realtime::{self, RealtimeConfig};
 use otg_servo::servo::{CycleReport, Scenario, Simulation, Summary, VisionEvent};
 use plotters::prelude::*;
 
@@ -23,6 +24,11 @@ pub struct Args {
     /// Skip the plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Run in real time instead of simulated time: controller, simulated robot and vision in
+    /// threads of their own, paced on the wall clock (`servo::realtime`); prints the pacing
+    /// figures and writes them to `DIR/realtime.json`.
+    #[arg(long)]
+    pub realtime: bool,
 }
 
 /// Runs the subcommand.
@@ -34,19 +40,24 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let mut sim = Simulation::new(&scenario)?;
-    let bar = ProgressBar::new(sim.cycles() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} cycles ({eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_message(format!("scenario {}", scenario.name));
-    let reports = sim.run(|r| {
-        if r.cycle % 100 == 0 {
-            bar.set_position(r.cycle);
-        }
-    })?;
-    bar.finish();
+    let reports = if args.realtime {
+        run_realtime(&scenario, &args.out)?
+    } else {
+        let mut sim = Simulation::new(&scenario)?;
+        let bar = ProgressBar::new(sim.cycles() as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} cycles ({eta})")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_message(format!("scenario {}", scenario.name));
+        let reports = sim.run(|r| {
+            if r.cycle % 100 == 0 {
+                bar.set_position(r.cycle);
+            }
+        })?;
+        bar.finish();
+        reports
+    };
     let summary = Summary::new(&scenario, &reports);
     write_log(&args.out.join("log.csv"), &reports)?;
     std::fs::write(
@@ -58,6 +69,59 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     print_table(&summary, &args.out);
     Ok(())
+}
+
+/// The real-time run of `scenario`: its reports; the pacing figures printed and written to
+/// `out/realtime.json`.
+fn run_realtime(scenario: &Scenario, out: &Path) -> anyhow::Result<Vec<CycleReport>> {
+    eprintln!(
+        "scenario {}: {} s in real time (controller, robot and vision threads)...",
+        scenario.name, scenario.duration
+    );
+    let run = realtime::run(scenario, &RealtimeConfig::of(scenario))?;
+    let (late, resp) = (run.lateness(), run.response());
+    let stats = |s: &otg_servo::servo::CycleStats| serde_json::json!({"mean": s.mean, "p99": s.p99, "p999": s.p999, "max": s.max});
+    let json = serde_json::json!({
+        "control_cycles": run.lateness_us.len(),
+        "robot_ticks": run.ticks,
+        "control_overruns": run.overruns,
+        "lateness_us": stats(&late),
+        "response_us": stats(&resp),
+        "missed_commands": run.missed_commands,
+        "late_robot_ticks": run.late_ticks,
+        "skipped_states": run.skipped_states,
+        "measurements_published": run.published,
+        "measurements_received": run.received,
+        "timed_out": run.timed_out,
+    });
+    std::fs::write(
+        out.join("realtime.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    println!(
+        "real time: {} control cycles for {} robot ticks; {} control overruns; lateness µs \
+         (τ ready − next tick) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; response µs \
+         (state sent → τ ready) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; {} missed \
+         commands, {} late robot ticks, {} skipped states; measurements {} published, {} received{}",
+        run.lateness_us.len(),
+        run.ticks,
+        run.overruns,
+        late.mean,
+        late.p99,
+        late.p999,
+        late.max,
+        resp.mean,
+        resp.p99,
+        resp.p999,
+        resp.max,
+        run.missed_commands,
+        run.late_ticks,
+        run.skipped_states,
+        run.published,
+        run.received,
+        if run.timed_out { " (timed out)" } else { "" }
+    );
+    Ok(run.reports)
 }
 
 fn write_log(path: &Path, reports: &[CycleReport]) -> anyhow::Result<()> {
