@@ -32,7 +32,7 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
     let config = RealtimeConfig {
         duration: sc.duration,
         measurements_after: Some((STALL.1, 20)),
-        timeout: 60.0,
+        timeout: 30.0,
     };
     let run = realtime::run(&sc, &config).expect("real-time run");
     let (late, resp) = (run.lateness(), run.response());
@@ -67,7 +67,7 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         }
     }
     // The run ended on its conditions, not on the timeout.
-    assert!(!run.timed_out, "no 20 measurements after the stall in 60 s");
+    assert!(!run.timed_out, "no 20 measurements after the stall in 30 s");
     let last_time = run.reports.last().expect("reports").time;
     assert!(last_time >= sc.duration - 2e-3, "ended at {last_time} s");
     // Bookkeeping of the pacing is consistent.
