@@ -68,8 +68,15 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
     }
     // The run ended on its conditions, not on the timeout.
     assert!(!run.timed_out, "no 20 measurements after the stall in 30 s");
-    let last_time = run.reports.last().expect("reports").time;
-    assert!(last_time >= sc.duration - 2e-3, "ended at {last_time} s");
+    // It ran past the stall by at least the gap between its last two cycles' clocks (a late
+    // cycle may be the last one before the duration check ends the run).
+    let times: Vec<f64> = run.reports.iter().map(|r| r.time).collect();
+    let last_time = *times.last().expect("reports");
+    let widest = times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    assert!(
+        last_time > STALL.1 && last_time + widest + 2e-3 >= sc.duration,
+        "ended at {last_time} s (widest gap {widest} s)"
+    );
     // Bookkeeping of the pacing is consistent.
     let n = run.lateness_us.len();
     assert_eq!(run.response_us.len(), n);
