@@ -68,13 +68,14 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
     }
     // The run ended on its conditions, not on the timeout.
     assert!(!run.timed_out, "no 20 measurements after the stall in 30 s");
-    // It ran past the stall by at least the gap between its last two cycles' clocks (a late
-    // cycle may be the last one before the duration check ends the run).
+    // It ran past the stall, and to its duration but for up to two cycle gaps (a late
+    // cycle may be the last one before the duration check ends the run, and the very last
+    // control cycle has no report when the robot stopped before stepping with its torques).
     let times: Vec<f64> = run.reports.iter().map(|r| r.time).collect();
     let last_time = *times.last().expect("reports");
     let widest = times.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
     assert!(
-        last_time > STALL.1 && last_time + widest + 2e-3 >= sc.duration,
+        last_time > STALL.1 && last_time + 2.0 * widest + 2e-3 >= sc.duration,
         "ended at {last_time} s (widest gap {widest} s)"
     );
     // Bookkeeping of the pacing is consistent.
