@@ -129,12 +129,26 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
             );
             switches.push(r.time);
         }
+        // Every cycle that sees a gap beyond the timeout is stale.
+        if let Some(arrival) = last_arrival
+            && r.vision == VisionEvent::None
+            && r.time - arrival > timeout + 1e-6
+        {
+            assert!(
+                stale(r),
+                "{} s after the last measurement at {} s: {:?}",
+                r.time - arrival,
+                r.time,
+                r.control.command.verdict
+            );
+        }
         if r.vision != VisionEvent::None {
             last_arrival = Some(r.time);
         }
     }
-    // The stall itself (the vision thread sleeps 0.2 s, 4× the timeout): the watchdog fires
-    // after its start and before the first measurement after it.
+    // The stall itself (the vision thread sleeps 0.2 s, 4× the timeout): the loop is stale
+    // after its start and before the first measurement after it (having switched then, or
+    // already stale from a gap just before it).
     let back = run
         .reports
         .iter()
@@ -142,10 +156,13 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         .expect("measurements after the stall")
         .time;
     assert!(
-        switches.iter().any(|t| *t >= STALL.0 && *t < back),
-        "the watchdog did not fire between {} s and {back} s (switches at {switches:?})",
+        run.reports
+            .iter()
+            .any(|r| r.time >= STALL.0 && r.time < back && stale(r)),
+        "never stale between {} s and {back} s (switches at {switches:?})",
         STALL.0
     );
+    assert!(!switches.is_empty());
     // The vision thread comes back and tracking resumes.
     assert!(
         run.reports
