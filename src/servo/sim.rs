@@ -8,22 +8,225 @@ use nalgebra::{Isometry3, Point3, Rotation3, SVector, UnitQuaternion, Vector3};
 
 use super::controller::{ServoController, inverse_kinematics, tool_pose};
 use super::human::BallMotion;
-use super::realtime::ExternalVision;
 use super::report::{CycleReport, VisionEvent};
-use super::scenario::{DOF, FaultKind, Scenario, ServoError};
+use super::scenario::{DOF, FaultKind, FaultSpec, OcclusionModel, Scenario, ServoError};
 use crate::Real;
 use crate::model::{Data, FrameId, Model, forward_kinematics, frame_placement};
 use crate::osc::JointState;
 use crate::plant::{OccluderId, Plant, RapierPlant, Sight};
 #[cfg(feature = "vision")]
 use crate::vision::{
-    BallTracker, ColorModel, ColorModelParams, Fault, SimulatedVision, StereoFrame, StereoSource,
-    SyntheticRig,
+    BallTracker, Cameras, ColorModel, ColorModelParams, Fault, SimulatedVision, StereoFrame,
+    StereoSource, SyntheticRig,
 };
 use crate::vision::{Camera, TargetMeasurement};
 
 /// Where an occluder waits while it covers nothing [m].
 const PARKED: [Real; 3] = [0.0, 0.0, -50.0];
+
+/// The scripted scene around the robot, shared by both modes: the human's ball, the occluders
+/// that the fault schedule moves in front of the cameras, and the cameras' lines of sight to
+/// the ball through the plant's scene.
+pub(super) struct SceneDriver {
+    pub(super) human: BallMotion,
+    faults: Vec<FaultSpec>,
+    /// Occluder in front of each camera (left, right).
+    occluders: [OccluderId; 2],
+    /// Camera poses (left, right), base frame.
+    cameras: [Isometry3<Real>; 2],
+    /// What can hide the ball, and its radius [m].
+    occlusion: OcclusionModel,
+    ball_radius: Real,
+}
+
+impl SceneDriver {
+    /// Whether a fault of a kind `pred` accepts is active at `t` [s].
+    pub(super) fn fault_active(&self, t: Real, pred: impl Fn(FaultKind) -> bool) -> bool {
+        self.faults.iter().any(|f| pred(f.kind) && f.active(t))
+    }
+
+    /// Puts a hand in front of each camera covered at `t` [s], parks the others.
+    pub(super) fn place_occluders(&self, plant: &mut RapierPlant<DOF>, t: Real) {
+        for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
+            let covered = self.fault_active(t, |k| k == FaultKind::CoverCamera(cam));
+            let pose = if covered {
+                self.cameras[c] * Isometry3::translation(0.0, 0.0, 0.05)
+            } else {
+                Isometry3::translation(PARKED[0], PARKED[1], PARKED[2])
+            };
+            plant.set_occluder_pose(self.occluders[c], &pose);
+        }
+    }
+
+    /// What each camera (left, right) sees of the ball at `ball` [m], per the scenario's
+    /// [`OcclusionModel`].
+    pub(super) fn sights(
+        &self,
+        plant: &RapierPlant<DOF>,
+        ball: &Vector3<Real>,
+    ) -> [CameraSight; 2] {
+        std::array::from_fn(|c| self.sight(plant, c, ball))
+    }
+
+    fn sight(&self, plant: &RapierPlant<DOF>, c: usize, ball: &Vector3<Real>) -> CameraSight {
+        let cam = &self.cameras[c];
+        let eye = Point3::from(cam.translation.vector);
+        let centre = plant.line_of_sight(&eye, &Point3::from(*ball));
+        if let Sight::Occluder { .. } = centre {
+            return CameraSight::Covered;
+        }
+        if self.occlusion == OcclusionModel::Occluders {
+            return CameraSight::Clear;
+        }
+        // The centre and 8 points at 0.9 r around it, in the plane through the centre normal
+        // to the optical axis (the silhouette, for a ball small against its distance).
+        let local = cam.inverse_transform_point(&Point3::from(*ball));
+        let mut hidden = usize::from(centre != Sight::Clear);
+        let (mut dx, mut dy) = (0.0, 0.0);
+        for i in 0..8 {
+            let (sin, cos) = (i as Real * std::f64::consts::FRAC_PI_4).sin_cos();
+            let rim = Point3::new(
+                local.x + 0.9 * self.ball_radius * cos,
+                local.y + 0.9 * self.ball_radius * sin,
+                local.z,
+            );
+            if plant.line_of_sight(&eye, &(cam * rim)) != Sight::Clear {
+                hidden += 1;
+                dx += cos;
+                dy += sin;
+            }
+        }
+        if hidden == 0 {
+            CameraSight::Clear
+        } else {
+            CameraSight::Hidden {
+                fraction: hidden as Real / 9.0,
+                // Camera x, y are the image's u, v: the angle is the image-plane direction.
+                direction: dy.atan2(dx),
+            }
+        }
+    }
+}
+
+/// What one camera sees of the ball.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum CameraSight {
+    /// Nothing in the way.
+    Clear,
+    /// An occluder (a `cover_camera` fault's hand) is on the line to the ball's centre.
+    Covered,
+    /// The robot or an obstacle hides part of the ball ([`OcclusionModel::Scene`] only).
+    Hidden {
+        /// Share of the 9 sample rays that are blocked [-].
+        fraction: Real,
+        /// Image-plane direction from the ball's centre towards the hidden side [rad].
+        direction: Real,
+    },
+}
+
+/// Renders `sights` into the rig's next frame. The rig takes one fault per frame: a covered
+/// camera first (the right one if both are), else a partial occlusion of one camera, or of both
+/// (the larger share, from the left camera's side).
+#[cfg(feature = "vision")]
+pub(super) fn inject_sights(rig: &mut SyntheticRig, sights: &[CameraSight; 2]) {
+    let cams = [Camera::Left, Camera::Right];
+    let mut covered = false;
+    for (c, cam) in cams.into_iter().enumerate() {
+        if sights[c] == CameraSight::Covered {
+            rig.inject(Fault::CoveredCamera { camera: cam });
+            covered = true;
+        }
+    }
+    if covered {
+        return;
+    }
+    let partial = |cameras, fraction, direction| Fault::PartialOcclusion {
+        cameras,
+        fraction,
+        direction,
+    };
+    match *sights {
+        [
+            CameraSight::Hidden {
+                fraction: a,
+                direction,
+            },
+            CameraSight::Hidden { fraction: b, .. },
+        ] => rig.inject(partial(Cameras::Both, a.max(b), direction)),
+        [
+            CameraSight::Hidden {
+                fraction,
+                direction,
+            },
+            _,
+        ] => rig.inject(partial(Cameras::One(Camera::Left), fraction, direction)),
+        [
+            _,
+            CameraSight::Hidden {
+                fraction,
+                direction,
+            },
+        ] => rig.inject(partial(Cameras::One(Camera::Right), fraction, direction)),
+        _ => {}
+    }
+}
+
+/// Every stage of `scenario` but the vision: inverse kinematics to the start position, the
+/// plant with the obstacles, the ball and the camera occluders, the scene driver, the
+/// controller. Set-up time.
+pub(super) struct LoopParts {
+    pub(super) controller: ServoController,
+    pub(super) plant: RapierPlant<DOF>,
+    pub(super) scene: SceneDriver,
+    pub(super) model: Model,
+    pub(super) tool: FrameId,
+    pub(super) q0: [Real; DOF],
+}
+
+impl LoopParts {
+    pub(super) fn new(scenario: &Scenario) -> Result<Self, ServoError> {
+        let model = scenario.model.clone();
+        let tool = model.frame_id(&scenario.osc.tool_frame)?;
+        let start = scenario.supervisor.initial_state.position;
+        let q0 = inverse_kinematics(&model, tool, &scenario.q_seed, &start)?;
+        let start_pose = tool_pose(&model, tool, &q0)?;
+        let controller = ServoController::new(scenario, &start_pose, &q0)?;
+        let qv = SVector::<Real, DOF>::from(q0);
+        let mut plant = RapierPlant::new(&model, scenario.plant, &qv, &SVector::zeros())?;
+        for o in &scenario.obstacles {
+            plant.add_obstacle(o.shape.clone(), &o.pose)?;
+        }
+        let ball0 = Vector3::from(scenario.ball.center);
+        plant.set_ball(
+            ball_radius(scenario),
+            &Isometry3::translation(ball0.x, ball0.y, ball0.z),
+        )?;
+        let rig = scenario.vision.rig;
+        let cameras = [rig.left.base_from_camera, rig.right.base_from_camera];
+        let parked = Isometry3::translation(PARKED[0], PARKED[1], PARKED[2]);
+        let hand = rapier3d_f64::prelude::SharedShape::cuboid(0.06, 0.06, 0.02);
+        let occluders = [
+            plant.add_occluder(hand.clone(), &parked)?,
+            plant.add_occluder(hand, &parked)?,
+        ];
+        let scene = SceneDriver {
+            human: BallMotion::new(&scenario.ball, scenario.duration),
+            faults: scenario.faults.clone(),
+            occluders,
+            cameras,
+            occlusion: scenario.vision.occlusion,
+            ball_radius: ball_radius(scenario),
+        };
+        Ok(Self {
+            controller,
+            plant,
+            scene,
+            model,
+            tool,
+            q0,
+        })
+    }
+}
 
 /// The whole simulated experiment of a scenario, stepped one control cycle at a time.
 pub struct Simulation {
@@ -34,18 +237,13 @@ pub struct Simulation {
     plant: RapierPlant<DOF>,
     #[cfg(feature = "vision")]
     vision: SimulatedVision,
-    human: BallMotion,
-    faults: Vec<super::scenario::FaultSpec>,
-    /// Occluder in front of each camera (left, right), and the camera centres.
-    occluders: [OccluderId; 2],
-    cameras: [Isometry3<Real>; 2],
+    scene: SceneDriver,
     latest: Option<TargetMeasurement>,
     joint: JointState,
     model: Model,
     data: Data,
     tool: FrameId,
     start_q: [Real; DOF],
-    external: Option<ExternalVision>,
 }
 
 /// The simulated vision stage of `scenario`: the synthetic rig, a colour model learned from
@@ -75,33 +273,16 @@ impl Simulation {
     /// # Errors
     /// Any stage's set-up error.
     pub fn new(scenario: &Scenario) -> Result<Self, ServoError> {
-        let model = scenario.model.clone();
-        let tool = model.frame_id(&scenario.osc.tool_frame)?;
-        let start = scenario.supervisor.initial_state.position;
-        let q0 = inverse_kinematics(&model, tool, &scenario.q_seed, &start)?;
-        let start_pose = tool_pose(&model, tool, &q0)?;
-        let controller = ServoController::new(scenario, &start_pose, &q0)?;
-        let qv = SVector::<Real, DOF>::from(q0);
-        let mut plant = RapierPlant::new(&model, scenario.plant, &qv, &SVector::zeros())?;
-        for o in &scenario.obstacles {
-            plant.add_obstacle(o.shape.clone(), &o.pose)?;
-        }
-        let ball0 = Vector3::from(scenario.ball.center);
-        plant.set_ball(
-            ball_radius(scenario),
-            &Isometry3::translation(ball0.x, ball0.y, ball0.z),
-        )?;
-        let rig = scenario.vision.rig;
-        let cameras = [rig.left.base_from_camera, rig.right.base_from_camera];
-        let parked = Isometry3::translation(PARKED[0], PARKED[1], PARKED[2]);
-        let hand = rapier3d_f64::prelude::SharedShape::cuboid(0.06, 0.06, 0.02);
-        let occluders = [
-            plant.add_occluder(hand.clone(), &parked)?,
-            plant.add_occluder(hand, &parked)?,
-        ];
+        let LoopParts {
+            controller,
+            plant,
+            scene,
+            model,
+            tool,
+            q0,
+        } = LoopParts::new(scenario)?;
         #[cfg(feature = "vision")]
         let vision = build_vision(scenario)?;
-        let human = BallMotion::new(&scenario.ball, scenario.duration);
         let data = Data::new(&model);
         Ok(Self {
             period: scenario.supervisor.cycle_time,
@@ -111,23 +292,14 @@ impl Simulation {
             plant,
             #[cfg(feature = "vision")]
             vision,
-            human,
-            faults: scenario.faults.clone(),
-            occluders,
-            cameras,
+            scene,
             latest: None,
             joint: JointState::at_rest(&q0),
             model,
             data,
             tool,
             start_q: q0,
-            external: None,
         })
-    }
-
-    /// Takes measurements from a vision thread instead of the inline simulated vision.
-    pub(super) fn set_external_vision(&mut self, external: ExternalVision) {
-        self.external = Some(external);
     }
 
     /// Number of cycles of the scenario.
@@ -157,11 +329,7 @@ impl Simulation {
 
     /// The ball script.
     pub fn human(&self) -> &BallMotion {
-        &self.human
-    }
-
-    fn fault_active(&self, t: Real, pred: impl Fn(FaultKind) -> bool) -> bool {
-        self.faults.iter().any(|f| pred(f.kind) && f.active(t))
+        &self.scene.human
     }
 
     /// One control cycle: vision, control part, plant step. Returns its report, or `None` once
@@ -174,9 +342,9 @@ impl Simulation {
         self.step_at(t)
     }
 
-    /// As [`Self::step`], with the control clock reading `t` [s] (the real-time mode passes
-    /// the wall-clock time since its start, so that the supervisor's watchdog and latency gates
-    /// see real time even when cycles run late).
+    /// As [`Self::step`], with the control clock reading `t` [s] instead of `k·T` (e.g. a
+    /// wall-clock time; the real-time mode itself runs the stages in threads of their own, see
+    /// [`super::realtime`]).
     ///
     /// # Errors
     /// As [`Self::step`].
@@ -201,44 +369,18 @@ impl Simulation {
         let m = self.plant.measurement();
         self.joint.q.copy_from(&m.q);
         self.joint.v.copy_from(&m.v);
-        let (ball, ball_velocity) = self.human.state(t);
+        let (ball, ball_velocity) = self.scene.human.state(t);
         // Occluders: a hand in front of each covered camera.
-        for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
-            let covered = self.fault_active(t, |k| k == FaultKind::CoverCamera(cam));
-            let pose = if covered {
-                self.cameras[c] * Isometry3::translation(0.0, 0.0, 0.05)
-            } else {
-                Isometry3::translation(PARKED[0], PARKED[1], PARKED[2])
-            };
-            self.plant.set_occluder_pose(self.occluders[c], &pose);
-        }
+        self.scene.place_occluders(&mut self.plant, t);
         // Vision.
         let tv = Instant::now();
-        let stalled = self.fault_active(t, |k| k == FaultKind::Stall);
+        let stalled = self.scene.fault_active(t, |k| k == FaultKind::Stall);
         let mut event = VisionEvent::None;
-        if let Some(ext) = &mut self.external {
-            ext.ball.publish(ball);
-            if let Some(Some(meas)) = ext.measurements.take_fresh() {
-                event = if meas.valid {
-                    VisionEvent::Valid
-                } else {
-                    VisionEvent::Invalid
-                };
-                self.latest = Some(meas);
-            }
-        }
         #[cfg(feature = "vision")]
-        if self.external.is_none() {
+        {
             if self.vision.rig().next_capture_time() <= t {
-                let b = Point3::from(ball);
-                for (c, cam) in [Camera::Left, Camera::Right].into_iter().enumerate() {
-                    let eye = Point3::from(self.cameras[c].translation.vector);
-                    if let Sight::Occluder { .. } = self.plant.line_of_sight(&eye, &b) {
-                        self.vision
-                            .rig_mut()
-                            .inject(Fault::CoveredCamera { camera: cam });
-                    }
-                }
+                let sights = self.scene.sights(&self.plant, &ball);
+                inject_sights(self.vision.rig_mut(), &sights);
             }
             if let Some(meas) = self.vision.step(t, Point3::from(ball))?
                 && !stalled
@@ -252,7 +394,7 @@ impl Simulation {
             }
         }
         #[cfg(not(feature = "vision"))]
-        let _ = (stalled, Point3::<Real>::origin(), Sight::Clear);
+        let _ = stalled;
         let vision_us = tv.elapsed().as_secs_f64() * 1e6;
         // Control part.
         let control = self.controller.cycle(t, self.latest.as_ref(), &self.joint);
@@ -422,5 +564,73 @@ fn ball_radius(scenario: &Scenario) -> Real {
     {
         let _ = scenario;
         0.03
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parts(occlusion: OcclusionModel) -> LoopParts {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenarios/smoke.toml");
+        let mut sc = Scenario::load(path).expect("smoke scenario");
+        sc.vision.occlusion = occlusion;
+        LoopParts::new(&sc).expect("loop")
+    }
+
+    #[test]
+    fn the_robot_hides_a_ball_at_its_flange_only_in_the_scene_model() {
+        let scene = parts(OcclusionModel::Scene);
+        let occluders = parts(OcclusionModel::Occluders);
+        // The start pose: the ball's centre at the flange, inside the wrist.
+        let flange = tool_pose(&scene.model, scene.tool, &scene.q0)
+            .expect("pose")
+            .translation
+            .vector;
+        let hidden = scene.scene.sights(&scene.plant, &flange);
+        for s in hidden {
+            match s {
+                CameraSight::Hidden {
+                    fraction,
+                    direction,
+                } => {
+                    assert!(fraction >= 0.5, "{s:?}");
+                    assert!(direction.is_finite());
+                }
+                other => panic!("ball at the flange: {other:?}"),
+            }
+        }
+        assert_eq!(
+            occluders.scene.sights(&occluders.plant, &flange),
+            [CameraSight::Clear; 2]
+        );
+        // Between the cameras and the robot, nothing is in the way.
+        let free = Vector3::new(0.6, 0.0, 0.6);
+        assert_eq!(
+            scene.scene.sights(&scene.plant, &free),
+            [CameraSight::Clear; 2]
+        );
+    }
+
+    #[test]
+    fn a_hand_in_front_of_a_camera_covers_it_in_both_models() {
+        for occlusion in [OcclusionModel::Occluders, OcclusionModel::Scene] {
+            let mut p = parts(occlusion);
+            let mut scene = p.scene;
+            scene.faults = vec![FaultSpec {
+                kind: FaultKind::CoverCamera(Camera::Left),
+                start: 0.0,
+                end: 1.0,
+            }];
+            scene.place_occluders(&mut p.plant, 0.5);
+            let free = Vector3::new(0.6, 0.0, 0.6);
+            assert_eq!(
+                scene.sights(&p.plant, &free),
+                [CameraSight::Covered, CameraSight::Clear],
+                "{occlusion:?}"
+            );
+            scene.place_occluders(&mut p.plant, 1.5);
+            assert_eq!(scene.sights(&p.plant, &free), [CameraSight::Clear; 2]);
+        }
     }
 }
