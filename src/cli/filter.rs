@@ -19,7 +19,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use nalgebra::Vector3;
 use otg_servo::Real;
-use otg_servo::otg::{Otg, OtgInput, OtgOutput, OtgStatus, Synchronization};
+use otg_servo::otg::cartesian::position_input;
+use otg_servo::otg::{Otg, OtgOutput, OtgStatus};
 use otg_servo::target::{MotionState, Supervisor, SupervisorConfig};
 use otg_servo::vision::{MeasurementQuality, TargetMeasurement};
 use serde::{Deserialize, Serialize};
@@ -145,19 +146,7 @@ pub fn run(args: &FilterArgs) -> Result<()> {
     let n = ((last + args.tail - first) / cycle).floor() as usize + 1;
 
     let state0 = config.initial_state;
-    let mut input = OtgInput::<3> {
-        synchronization: Synchronization::None,
-        ..OtgInput::default()
-    };
-    for k in 0..3 {
-        let l = &config.limits.axes[k];
-        input.max_velocity[k] = l.max_velocity;
-        input.max_acceleration[k] = l.max_acceleration;
-        input.max_jerk[k] = l.max_jerk;
-        input.current_position[k] = state0.position[k];
-        input.current_velocity[k] = state0.velocity[k];
-        input.current_acceleration[k] = state0.acceleration[k];
-    }
+    let mut input = position_input(&config.limits, &state0);
     let mut otg = Otg::<3>::new(cycle);
     let mut output = OtgOutput::<3>::default();
     let mut supervisor = Supervisor::new(config);

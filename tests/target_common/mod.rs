@@ -203,19 +203,7 @@ pub struct ProjectOtg {
 
 impl ProjectOtg {
     pub fn new(config: &SupervisorConfig, state: &MotionState) -> Self {
-        let mut input = otg_servo::otg::OtgInput::<3> {
-            synchronization: otg_servo::otg::Synchronization::None,
-            ..Default::default()
-        };
-        for k in 0..3 {
-            let l = &config.limits.axes[k];
-            input.max_velocity[k] = l.max_velocity;
-            input.max_acceleration[k] = l.max_acceleration;
-            input.max_jerk[k] = l.max_jerk;
-            input.current_position[k] = state.position[k];
-            input.current_velocity[k] = state.velocity[k];
-            input.current_acceleration[k] = state.acceleration[k];
-        }
+        let input = otg_servo::otg::cartesian::position_input(&config.limits, state);
         Self {
             otg: otg_servo::otg::Otg::new(T),
             input,
