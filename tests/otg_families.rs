@@ -15,11 +15,11 @@ mod common;
 
 use common::case::{Case, Sync};
 use common::checker::{Generator, Sampled, check_closed_loop, check_cycle, check_trajectory};
-use common::families::{Family, limits, logu, sym};
+use common::families::Family;
 use common::ours::OurGenerator;
 use common::ruckig::{RuckigGenerator, profile_defect};
+use common::tracking::{TargetStream, Tracking};
 use common::{CYCLE, case_count, case_rng, only_case};
-use rand::Rng;
 
 /// Relative duration tolerance against rsruckig.
 const REL: f64 = 1e-9;
@@ -222,19 +222,6 @@ fn family_phase() {
 
 /// Cycles per tracking episode (before the final freeze).
 const EPISODE: usize = 1000;
-const TRACKING_SEED: u64 = 0x74ac_c1e5;
-const PAPER_SEED: u64 = 0x9a9e_2012;
-/// The supervisor's Cartesian limits B of `examples/scenarios/paper.toml`: v, a, j.
-const PAPER_LIMITS: (f64, f64, f64) = (1.0, 5.0, 50.0);
-
-/// Which tracking episodes to draw.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Tracking {
-    /// Random limits, 1, 3, 6 or 7 DOF.
-    Random,
-    /// The paper scenario's 3-DOF supervisor limits and target behaviour.
-    Paper,
-}
 
 /// One tracking episode: the target moves, jumps, freezes and stops with jitter, retargeted
 /// every cycle, the state always being the previous output; then the target freezes and the
@@ -242,35 +229,8 @@ enum Tracking {
 /// previous output; every 10th cycle the duration equals rsruckig's on the same input; from
 /// every 100th cycle on, the next recomputed trajectory passes the whole checker.
 fn episode<const N: usize>(setup: Tracking, index: u64, tally: &mut Tally) {
-    let seed = match setup {
-        Tracking::Random => TRACKING_SEED,
-        Tracking::Paper => PAPER_SEED,
-    };
-    let mut rng = case_rng(seed, index);
     let mut c = Case::<N>::default();
-    match setup {
-        Tracking::Random => limits(&mut rng, &mut c),
-        Tracking::Paper => {
-            c.vmax = [PAPER_LIMITS.0; N];
-            c.amax = [PAPER_LIMITS.1; N];
-            c.jmax = [PAPER_LIMITS.2; N];
-        }
-    }
-    // Half-range of the target positions around the origin (the paper's workspace is ~1 m).
-    let range = |vmax: f64| match setup {
-        Tracking::Random => 2.0 * vmax,
-        Tracking::Paper => 0.5,
-    };
-    for d in 0..N {
-        c.p0[d] = sym(&mut rng, 0.5 * range(c.vmax[d]));
-    }
-    let mut base: [f64; N] = std::array::from_fn(|d| sym(&mut rng, range(c.vmax[d])));
-    let mut speed = [0.0; N];
-    let mut noise = 1e-3;
-    // Paper setup: cycles between two camera frames (the target is held in between, as the
-    // supervisor does between measurements at 60 Hz), 1 = a new jittered target every cycle.
-    let mut hold = 1usize;
-    let mut phase_left = 0usize;
+    let mut stream = TargetStream::new(setup, index, &mut c);
     let mut check_next = false;
     let mut ours = OurGenerator::<N>::new(CYCLE);
     let mut ruckig = RuckigGenerator::<N>::new(CYCLE);
@@ -283,56 +243,7 @@ fn episode<const N: usize>(setup: Tracking, index: u64, tally: &mut Tally) {
         )
     };
     for k in 0..EPISODE {
-        if phase_left == 0 {
-            phase_left = rng.random_range(50..300);
-            if setup == Tracking::Paper {
-                hold = if rng.random_bool(0.5) { 1 } else { 17 };
-            }
-            match rng.random_range(0..4) {
-                0 => {
-                    // The object jumps (vision outlier or re-detection).
-                    base = std::array::from_fn(|d| sym(&mut rng, range(c.vmax[d])));
-                    noise = logu(&mut rng, 1e-6, 1e-2);
-                }
-                1 => {
-                    let top = match setup {
-                        Tracking::Random => 0.5,
-                        Tracking::Paper => 0.95,
-                    };
-                    speed = std::array::from_fn(|d| sym(&mut rng, top * c.vmax[d]));
-                    noise = logu(&mut rng, 1e-6, 1e-2);
-                }
-                2 => {
-                    speed = [0.0; N];
-                    noise = 0.0;
-                }
-                _ => {
-                    // Stopped, with rounding-level jitter.
-                    speed = [0.0; N];
-                    noise = logu(&mut rng, 1e-17, 1e-9);
-                }
-            }
-        }
-        phase_left -= 1;
-        for d in 0..N {
-            base[d] += speed[d] * CYCLE;
-        }
-        if k.is_multiple_of(hold) {
-            for d in 0..N {
-                c.pf[d] = base[d] + sym(&mut rng, noise * c.vmax[d]);
-                c.vf[d] = match setup {
-                    Tracking::Random => speed[d],
-                    // A finite-difference velocity estimate: jittered, kept inside the limits.
-                    Tracking::Paper => (speed[d] + sym(&mut rng, 10.0 * noise * c.vmax[d]))
-                        .clamp(-0.95 * c.vmax[d], 0.95 * c.vmax[d]),
-                };
-            }
-        } else {
-            // Between two frames the supervisor predicts the last measurement forward.
-            for d in 0..N {
-                c.pf[d] += c.vf[d] * CYCLE;
-            }
-        }
+        stream.next(&mut c);
         ours.set_target(&c.pf, &c.vf, &c.af);
         let out = ours.update();
         tally.cases += 1;
@@ -376,7 +287,7 @@ fn episode<const N: usize>(setup: Tracking, index: u64, tally: &mut Tally) {
         (c.p0, c.v0, c.a0) = (out.p, out.v, out.a);
     }
     // Freeze at rest: the OTG must arrive, within the duration computed at the freeze.
-    c.pf = base;
+    c.pf = stream.base();
     c.vf = [0.0; N];
     ours.set_target(&c.pf, &c.vf, &c.af);
     let mut bound = usize::MAX;

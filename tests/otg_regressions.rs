@@ -7,13 +7,16 @@
 //!   (captured by `tests/otg_paper_capture.rs`), and the 2 of a second capture after the first
 //!   fix: step 1 missed a pair of roots of one DOF, so the synchronized duration fell inside
 //!   that DOF's unknown blocked interval.
+//! - `tests/fixtures/otg_long_run.jsonl`: cases of the 10 M-case families run (`id`: family and
+//!   index, `was`: the failure) fixed since: step 2 rejected every head / tail profile of a
+//!   DOF whose velocity was still outside its limits after the brake.
 //! - brake case 15893 and high-limits case 19352 of the 400 000-case families run, and
 //!   tracking_paper episode 393 of a 2 000 000-cycle run.
 
 mod common;
 
 use common::CYCLE;
-use common::case::Case;
+use common::case::{Case, Sync};
 use common::checker::{Generator, Sampled, check_trajectory};
 use common::ours::OurGenerator;
 use common::ruckig::RuckigGenerator;
@@ -27,8 +30,23 @@ fn array<const N: usize>(v: &serde_json::Value, key: &str) -> [f64; N] {
     })
 }
 
+fn optional<const N: usize>(v: &serde_json::Value, key: &str) -> Option<[f64; N]> {
+    v.get(key).map(|_| array(v, key))
+}
+
 fn case<const N: usize>(v: &serde_json::Value) -> Case<N> {
     Case {
+        vmin: optional(v, "min_velocity"),
+        amin: optional(v, "min_acceleration"),
+        minimum_duration: v
+            .get("minimum_duration")
+            .and_then(serde_json::Value::as_f64),
+        sync: match v.get("synchronization").and_then(serde_json::Value::as_str) {
+            Some("phase") => Sync::Phase,
+            Some("none") => Sync::None,
+            Some("time_if_necessary") => Sync::TimeIfNecessary,
+            _ => Sync::Time,
+        },
         p0: array(v, "current_position"),
         v0: array(v, "current_velocity"),
         a0: array(v, "current_acceleration"),
@@ -97,4 +115,32 @@ fn high_19352_missed_blocked_interval() {
 fn tracking_paper_393_narrow_turn_range() {
     let v: serde_json::Value = serde_json::from_str(r#"{"control_interface":"position","current_acceleration":[-5.0,-2.438515523123886,3.104683456485658],"current_position":[0.23756262214680873,0.4373828073344787,-0.29878163993766804],"current_velocity":[0.6728151626634853,0.6072031364436183,-0.5406460040035825],"max_acceleration":[5.0,5.0,5.0],"max_jerk":[50.0,50.0,50.0],"max_velocity":[1.0,1.0,1.0],"synchronization":"time","target_acceleration":[0.0,0.0,0.0],"target_position":[0.2849139791218507,0.48361373747669856,-0.3418469747768223],"target_velocity":[4.926112685119462e-9,4.781607344851635e-10,3.7517752373636046e-11]}"#).expect("input");
     check::<3>(&case(&v)).unwrap();
+}
+
+/// Calls `check::<N>` for a runtime DOF count.
+fn check_any(v: &serde_json::Value) -> Result<(), String> {
+    match v["max_jerk"].as_array().map_or(0, Vec::len) {
+        1 => check::<1>(&case(v)),
+        2 => check::<2>(&case(v)),
+        3 => check::<3>(&case(v)),
+        4 => check::<4>(&case(v)),
+        5 => check::<5>(&case(v)),
+        6 => check::<6>(&case(v)),
+        7 => check::<7>(&case(v)),
+        n => Err(format!("{n} DOFs")),
+    }
+}
+
+#[test]
+fn long_run_cases() {
+    let text = include_str!("fixtures/otg_long_run.jsonl");
+    let mut n = 0;
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("fixture line");
+        n += 1;
+        if let Err(e) = check_any(&v) {
+            panic!("{} (was: {}): {e}\n    input: {line}", v["id"], v["was"]);
+        }
+    }
+    assert!(n >= 9, "{n}");
 }

@@ -22,6 +22,29 @@ pub enum FallbackKind {
     Brake,
 }
 
+/// What one calculation did: counts of its expensive steps (to find the paths behind slow
+/// calls; see `examples/10_otg_tail.rs`). Plain counters, no cost worth measuring.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CalculationWork {
+    /// Synchronized durations tried (0 when no DOF is synchronized).
+    pub durations_tried: u32,
+    /// Step-2 solves (a profile of a prescribed duration), all DOFs.
+    pub step2: u32,
+    /// Step-2 solves that needed the sampled search of the peak family.
+    pub step2_grid: u32,
+    /// Step-2 solves that needed the head / tail search.
+    pub step2_turn: u32,
+    /// Step-2 solves that needed the alternating-family search.
+    pub step2_alternating: u32,
+    /// Searches for a blocked interval step 1 missed (step 2's failure path).
+    pub missed_root: u32,
+}
+
+/// Synchronization tries per DOF beyond the first: every try moves to a larger candidate
+/// duration, and each DOF offers at most `MAX_CANDIDATES` step-1 durations (its blocked-interval
+/// ends among them) plus one found by [`missed_root`].
+const MAX_TRIES: usize = super::step1::MAX_CANDIDATES + 1;
+
 /// Final-position tolerance of a profile (as the peer), plus 1e-12 of the position magnitudes.
 const TOL_P: Real = 1e-8;
 
@@ -41,6 +64,10 @@ struct DofPlan {
     /// A zero-cruise profile step 1 missed (the end of a blocked interval), found when step 2
     /// failed at a synchronized duration inside that interval.
     missed: Option<Candidate>,
+    /// The duration (without brake) after which [`missed_root`] last searched: its answer
+    /// (`missed`) stays valid for every later failure before `missed`'s duration, and a
+    /// search that found nothing is never repeated (there is nothing longer).
+    missed_after: Option<Real>,
 }
 
 /// Appends half 1, the cruise and half 2 (reversed) of a family candidate.
@@ -122,6 +149,12 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
                 }
             }
         }
+        if let Some(c) = &d.missed {
+            let t = c.duration + d.brake;
+            if t > after + eps && t < best {
+                best = t;
+            }
+        }
     }
     best.is_finite().then_some(best)
 }
@@ -131,50 +164,56 @@ fn lasts(p: &Profile, t: Real, own: bool) -> bool {
     own || (p.duration() - t).abs() <= 1e-10 * t.max(1.0)
 }
 
-/// The profile of DOF `i` with duration `t_i` (its own time-optimal one when `t_i` is its
-/// minimal duration); `None` if no valid profile was found.
+/// Builds into `out` the profile of DOF `i` with duration `t_i` (its own time-optimal one
+/// when `t_i` is its minimal duration); `false` if no valid profile was found (`out` is then
+/// unspecified). Step 2 runs before anything is copied.
 fn build_dof<const N: usize>(
     inp: &OtgInput<N>,
     i: usize,
     d: &DofPlan,
     t_i: Real,
-) -> Option<Profile> {
+    work: &mut CalculationWork,
+    out: &mut Profile,
+) -> bool {
     let lim = inp.limits(i);
     let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
     let own = t_i - d.t_min <= 1e-12 * (1.0 + t_i);
-    let mut prof = d.start;
-    if let (Some(pb), Some(s1)) = (d.problem, d.s1) {
+    if let (Some(pb), Some(s1)) = (&d.problem, &d.s1) {
         let pf = Some(inp.target_position[i]);
         let c = if own {
             s1.candidates[s1.best]
         } else {
             let t = t_i - d.brake;
-            match step2(&pb, &s1, t) {
+            match step2(pb, s1, t, work) {
                 Some(c) => c,
-                None => d
+                None => match d
                     .missed
-                    .filter(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))?,
+                    .filter(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))
+                {
+                    Some(c) => c,
+                    None => return false,
+                },
             }
         };
-        push_candidate(&mut prof, &pb, &c);
-        if !valid(&mut prof, &lim, pf, vf, af) || !lasts(&prof, t_i, own) {
-            return None;
-        }
-    } else if let Some(tr) = d.vel {
+        *out = d.start;
+        push_candidate(out, pb, &c);
+        valid(out, &lim, pf, vf, af) && lasts(out, t_i, own)
+    } else if let Some(tr) = &d.vel {
         let tr2 = if own {
-            tr
+            *tr
         } else {
             let (_, vb, ab) = d.start.end();
-            velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake)?
+            match velocity_step2(vb, ab, vf, af, &lim, t_i - d.brake) {
+                Some(tr2) => tr2,
+                None => return false,
+            }
         };
-        push_transition(&mut prof, &tr2);
-        if !valid(&mut prof, &lim, None, vf, af) || !lasts(&prof, t_i, own) {
-            return None;
-        }
+        *out = d.start;
+        push_transition(out, &tr2);
+        valid(out, &lim, None, vf, af) && lasts(out, t_i, own)
     } else {
-        return None;
+        false
     }
-    Some(prof)
 }
 
 /// Computes the trajectory for a validated input. Returns the fallback used, if any.
@@ -185,6 +224,7 @@ pub(crate) fn calculate<const N: usize>(
     let position = inp.control_interface == ControlInterface::Position;
     let mut fallback: Option<FallbackKind> = None;
     let mut plans = [DofPlan::default(); N];
+    let mut work = CalculationWork::default();
 
     // Brake and step 1.
     for i in 0..N {
@@ -249,37 +289,44 @@ pub(crate) fn calculate<const N: usize>(
     }
     let mut t_sync = lower;
     let mut synced = false;
-    let mut out = [Profile::default(); N];
-    for _ in 0..=N * super::step1::MAX_CANDIDATES {
+    let out = &mut traj.profiles;
+    // The DOF that failed the last try is tried first (it is the likeliest to fail again).
+    let mut first = 0;
+    for _ in 0..MAX_TRIES * N + 1 {
+        work.durations_tried += 1;
         let mut failed = None;
-        for i in 0..N {
-            if !inp.enabled[i] || !plans[i].sync {
-                continue;
-            }
-            match build_dof(inp, i, &plans[i], t_sync) {
-                Some(p) => out[i] = p,
-                None => {
-                    failed = Some(i);
-                    break;
-                }
+        for k in 0..N {
+            let i = (first + k) % N;
+            if inp.enabled[i]
+                && plans[i].sync
+                && !build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i])
+            {
+                failed = Some(i);
+                break;
             }
         }
         let Some(i) = failed else {
             synced = true;
             break;
         };
-        let mut next = next_candidate(&plans, t_sync);
+        first = i;
         // No profile of this duration: it may lie in a blocked interval of DOF i that step 1
         // missed; the missed interval's end is then a candidate too.
         let d = &mut plans[i];
-        if let Some(pb) = d.problem
-            && let Some(c) = missed_root(&pb, t_sync - d.brake)
-        {
-            d.missed = Some(c);
-            let t = c.duration + d.brake;
-            next = Some(next.map_or(t, |n| n.min(t)));
+        if let Some(pb) = &d.problem {
+            let t = t_sync - d.brake;
+            let answered = match (d.missed_after, &d.missed) {
+                (Some(_), None) => true,
+                (Some(_), Some(c)) => c.duration > t + 1e-12 * (1.0 + t),
+                (None, _) => false,
+            };
+            if !answered {
+                work.missed_root += 1;
+                d.missed = missed_root(pb, t);
+                d.missed_after = Some(t);
+            }
         }
-        match next {
+        match next_candidate(&plans, t_sync) {
             Some(t) => t_sync = t,
             None => break,
         }
@@ -291,32 +338,27 @@ pub(crate) fn calculate<const N: usize>(
             out[i] = d.start;
             continue;
         }
-        let prof = if d.sync && synced {
-            Some(out[i])
+        let ok = if d.sync && synced {
+            true
         } else if d.sync {
             // Fallback: synchronized where possible at the lower bound, own profile otherwise.
-            build_dof(inp, i, d, lower).or_else(|| {
+            build_dof(inp, i, d, lower, &mut work, &mut out[i]) || {
                 fallback.get_or_insert(FallbackKind::Unsynchronized);
-                build_dof(inp, i, d, d.t_min)
-            })
+                build_dof(inp, i, d, d.t_min, &mut work, &mut out[i])
+            }
         } else {
             // Not synchronized: its own time-optimal profile (as the peer; a minimum duration
             // only lengthens the trajectory).
-            build_dof(inp, i, d, d.t_min)
+            build_dof(inp, i, d, d.t_min, &mut work, &mut out[i])
         };
-        out[i] = prof.unwrap_or_else(|| {
-            fallback = Some(FallbackKind::Brake);
-            let lim = inp.limits(i);
-            brake_to_rest(
-                inp.current_position[i],
-                inp.current_velocity[i],
-                inp.current_acceleration[i],
-                &lim,
-            )
-        });
         // No NaN or infinity ever leaves the calculator: brake instead.
         let (pe, ve, ae) = out[i].end();
-        if !(pe.is_finite() && ve.is_finite() && ae.is_finite() && out[i].duration().is_finite()) {
+        if !ok
+            || !(pe.is_finite()
+                && ve.is_finite()
+                && ae.is_finite()
+                && out[i].duration().is_finite())
+        {
             fallback = Some(FallbackKind::Brake);
             out[i] = brake_to_rest(
                 inp.current_position[i],
@@ -330,8 +372,8 @@ pub(crate) fn calculate<const N: usize>(
     if let Some(m) = inp.minimum_duration {
         duration = duration.max(m);
     }
-    traj.profiles = out;
     traj.duration = duration;
+    traj.work = work;
 
     if inp.synchronization == Synchronization::Phase && position && fallback.is_none() {
         phase(inp, &plans, traj);

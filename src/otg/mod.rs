@@ -93,7 +93,7 @@ mod trajectory;
 mod transition;
 mod velocity;
 
-pub use calculator::FallbackKind;
+pub use calculator::{CalculationWork, FallbackKind};
 pub use input::{
     ControlInterface, InputError, InputErrorReason, InputField, OtgInput, Synchronization,
 };

@@ -7,9 +7,11 @@
 //! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
+use super::calculator::CalculationWork;
+use super::profile::Profile;
 use super::roots::brent;
 use super::roots::golden_min;
-use super::step1::{Candidate, Family, PositionProblem, Step1, check};
+use super::step1::{Candidate, Family, PositionProblem, Step1, check, end_tolerances};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -18,8 +20,41 @@ const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
 /// Largest number of grid points.
 const MAX_POINTS: usize = 8 + 7 * 3 + super::step1::MAX_CANDIDATES;
 
+/// [`check`], also for a start velocity still outside its limits after the brake (a brake that
+/// cannot avoid an overshoot with the given jerk stops there): the leading segments until the
+/// velocity is back inside belong to the brake, as in the calculator's validation (wide case
+/// 542029 of the 10 M run: every head / tail profile of such a DOF was rejected, and the
+/// synchronized duration was 4 % longer than rsruckig's).
+fn feasible(pb: &PositionProblem, c: &Candidate) -> bool {
+    let l = &pb.lim;
+    if pb.v0 <= l.v_max && pb.v0 >= l.v_min {
+        return check(pb, c);
+    }
+    let (seg, n) = pb.segments(c);
+    let mut p = Profile::start(0.0, pb.v0, pb.a0);
+    for &(j, t) in &seg[..n] {
+        p.push(j, t);
+    }
+    while p.brake_count < p.count && (p.v[p.brake_count] > l.v_max || p.v[p.brake_count] < l.v_min)
+    {
+        p.brake_count += 1;
+    }
+    let (pe, ve, ae) = p.end();
+    let (tv, ta) = end_tolerances(l, p.duration());
+    (pe - pb.dp).abs() < pb.p_tol
+        && (ve - pb.vf).abs() < tv
+        && (ae - pb.af).abs() < ta
+        && p.within_limits(l.v_min, l.v_max, l.a_min, l.a_max)
+}
+
 /// A profile of duration `t` (without brake) for one DOF; `None` when none was found.
-pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candidate> {
+pub(crate) fn step2(
+    pb: &PositionProblem,
+    s1: &Step1,
+    t: Real,
+    work: &mut CalculationWork,
+) -> Option<Candidate> {
+    work.step2 += 1;
     // A step-1 candidate of exactly this duration (the time-optimal one, or the right end of a
     // blocked interval).
     for k in 0..s1.count {
@@ -36,7 +71,7 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
             duration: t,
             ..best_c
         };
-        if check(pb, &c) {
+        if feasible(pb, &c) {
             return Some(c);
         }
     }
@@ -71,12 +106,13 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
                 tc,
                 duration: tt + tc,
             };
-            if check(pb, &c) {
+            if feasible(pb, &c) {
                 return Some(c);
             }
         }
     }
 
+    work.step2_grid += 1;
     let mut bps = [0.0; 8];
     let nb = pb.breakpoints(&mut bps);
     let mut xs = [0.0; MAX_POINTS];
@@ -169,7 +205,11 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     if best.is_some() {
         return best;
     }
-    turn_step2(pb, &best_c, t).or_else(|| alternating_step2(pb, t))
+    work.step2_turn += 1;
+    turn_step2(pb, &best_c, t).or_else(|| {
+        work.step2_alternating += 1;
+        alternating_step2(pb, t)
+    })
 }
 
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
@@ -206,7 +246,7 @@ pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate
             tc: 0.0,
             duration: tt,
         };
-        if check(pb, &c) {
+        if feasible(pb, &c) {
             best = Some(c);
         }
     };
@@ -334,7 +374,7 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                         tc: t2,
                         duration: t,
                     };
-                    if check(pb, &c) {
+                    if feasible(pb, &c) {
                         return Some(c);
                     }
                 }
@@ -440,7 +480,7 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
                         tc: tp,
                         duration: t,
                     };
-                    if check(pb, &c) {
+                    if feasible(pb, &c) {
                         return Some(c);
                     }
                 }
@@ -475,7 +515,7 @@ mod tests {
         };
         let s1 = step1(&pb).unwrap();
         for t in [3.2, 4.0, 10.0, 100.0] {
-            let c = step2(&pb, &s1, t).unwrap();
+            let c = step2(&pb, &s1, t, &mut CalculationWork::default()).unwrap();
             assert!((c.duration - t).abs() < 1e-12);
             let (d, tt) = pb.eval(c.vp);
             assert!((d + c.vp * (t - tt) - 1.0).abs() < 1e-12);

@@ -1,5 +1,6 @@
 //! The computed trajectory of all DOFs: sample it at any time, read its extrema.
 
+use super::calculator::CalculationWork;
 use super::profile::{PositionExtrema, Profile};
 use crate::Real;
 
@@ -10,6 +11,7 @@ pub struct Trajectory<const N: usize> {
     pub(crate) profiles: [Profile; N],
     pub(crate) duration: Real,
     pub(crate) independent: [Real; N],
+    pub(crate) work: CalculationWork,
 }
 
 impl<const N: usize> Default for Trajectory<N> {
@@ -18,6 +20,7 @@ impl<const N: usize> Default for Trajectory<N> {
             profiles: [Profile::default(); N],
             duration: 0.0,
             independent: [0.0; N],
+            work: CalculationWork::default(),
         }
     }
 }
@@ -45,6 +48,11 @@ impl<const N: usize> Trajectory<N> {
             (p[i], v[i], a[i]) = self.profiles[i].at(t);
         }
         (p, v, a)
+    }
+
+    /// What the calculation of this trajectory did (counts of its expensive steps).
+    pub fn work(&self) -> CalculationWork {
+        self.work
     }
 
     /// Minimum and maximum position of every DOF over `[0, duration]`.

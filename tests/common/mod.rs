@@ -11,6 +11,7 @@ pub mod case;
 pub mod checker;
 pub mod families;
 pub mod ours;
+pub mod tracking;
 
 pub mod ruckig;
 
