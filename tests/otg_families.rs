@@ -129,9 +129,11 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
         Ok(rt) => {
             let defect = profile_defect(&case, &rt).is_some();
             if defect {
+                // A profile beyond the jerk limit bounds nothing: its duration is no optimum
+                // that ours must reach (high case 78128 of the 10 M run: rsruckig's 5.098 s
+                // used 5.9 × j_max on DOF 4).
                 tally.ruckig_jerk_violations += 1;
-            }
-            if let Err(e) = compare(tally, stats.duration, rt.duration()) {
+            } else if let Err(e) = compare(tally, stats.duration, rt.duration()) {
                 return tally.fail(label(e));
             }
             // rsruckig's straight line only binds where it kept the jerk limits itself.

@@ -9,7 +9,11 @@
 //!   that DOF's unknown blocked interval.
 //! - `tests/fixtures/otg_long_run.jsonl`: cases of the 10 M-case families run (`id`: family and
 //!   index, `was`: the failure) fixed since: step 2 rejected every head / tail profile of a
-//!   DOF whose velocity was still outside its limits after the brake.
+//!   DOF whose velocity was still outside its limits after the brake; a cruise inherited the
+//!   acceleration residue of half 1 and drifted 1e-12 past the velocity limit after 100 s; an
+//!   unsynchronized snapped DOF drifted out of the final tolerance before the others arrived;
+//!   and three high-limit cases where rsruckig's shorter profile exceeds the jerk limit (an
+//!   invalid profile is no duration bound; the families now skip the comparison there).
 //! - brake case 15893 and high-limits case 19352 of the 400 000-case families run, and
 //!   tracking_paper episode 393 of a 2 000 000-cycle run.
 
@@ -19,7 +23,7 @@ use common::CYCLE;
 use common::case::{Case, Sync};
 use common::checker::{Generator, Sampled, check_trajectory};
 use common::ours::OurGenerator;
-use common::ruckig::RuckigGenerator;
+use common::ruckig::{RuckigGenerator, profile_defect};
 
 fn array<const N: usize>(v: &serde_json::Value, key: &str) -> [f64; N] {
     let a = v[key].as_array();
@@ -64,7 +68,9 @@ fn case<const N: usize>(v: &serde_json::Value) -> Case<N> {
 fn check<const N: usize>(c: &Case<N>) -> Result<(), String> {
     let traj = OurGenerator::<N>::new(CYCLE).calculate(c)?;
     let stats = check_trajectory(c, &traj, CYCLE)?;
-    if let Ok(rt) = RuckigGenerator::<N>::new(CYCLE).calculate(c) {
+    if let Ok(rt) = RuckigGenerator::<N>::new(CYCLE).calculate(c)
+        && profile_defect(c, &rt).is_none()
+    {
         let theirs = rt.duration();
         if stats.duration > theirs * (1.0 + 1e-9) + 1e-15 {
             return Err(format!(
@@ -142,5 +148,5 @@ fn long_run_cases() {
             panic!("{} (was: {}): {e}\n    input: {line}", v["id"], v["was"]);
         }
     }
-    assert!(n >= 9, "{n}");
+    assert!(n >= 16, "{n}");
 }

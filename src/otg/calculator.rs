@@ -4,7 +4,7 @@
 use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
-use super::step1::{Candidate, PositionProblem, Step1, end_tolerances, step1};
+use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
 use super::step2::{missed_root, step2};
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
@@ -71,7 +71,33 @@ struct DofPlan {
 }
 
 /// Appends half 1, the cruise and half 2 (reversed) of a family candidate.
+///
+/// A cruise starts from the exactly known state `(vp, 0)`: integrating half 1 leaves a
+/// rounding residue in the acceleration (of the order of ε times the largest acceleration on
+/// the way, far above what [`Profile::push`] snaps), and a residue of 1e-14 over a 97 s cruise
+/// took the velocity 1.1e-12 past its limit (asymmetric case 179010 of the 10 M run).
 fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate) {
+    if c.family == Family::Peak && c.tc > 0.0 {
+        let (h1, h2) = pb.halves(c.vp);
+        let before = p.count;
+        for k in 0..3 {
+            p.push(h1.j[k], h1.t[k]);
+        }
+        let k = p.count;
+        let a_scale = pb.lim.a_max.max(-pb.lim.a_min);
+        if k > before
+            && (p.v[k] - c.vp).abs() <= 1e-9 * (1.0 + c.vp.abs())
+            && p.a[k].abs() <= 1e-9 * (1.0 + a_scale)
+        {
+            p.v[k] = c.vp;
+            p.a[k] = 0.0;
+        }
+        p.push(0.0, c.tc);
+        for k in (0..3).rev() {
+            p.push(h2.j[k], h2.t[k]);
+        }
+        return;
+    }
     let (seg, n) = pb.segments(c);
     for &(j, t) in &seg[..n] {
         p.push(j, t);
@@ -371,6 +397,36 @@ pub(crate) fn calculate<const N: usize>(
     }
     if let Some(m) = inp.minimum_duration {
         duration = duration.max(m);
+    }
+    // An unsynchronized DOF with a target at rest must still be there at the end of the
+    // trajectory. A snapped profile (near-degenerate input) ends only within the tolerances,
+    // and continuing with its residual velocity can drift out of them before the others
+    // arrive (near_degenerate case 547658 of the 10 M run: 1.00002e-8 off after 17 ms): such
+    // a DOF gets a profile of the whole duration instead.
+    for i in 0..N {
+        let d = &plans[i];
+        let (pf, vf, af) = (
+            inp.target_position[i],
+            inp.target_velocity[i],
+            inp.target_acceleration[i],
+        );
+        if !position || !inp.enabled[i] || d.sync || vf != 0.0 || af != 0.0 {
+            continue;
+        }
+        if out[i].duration() >= duration {
+            continue;
+        }
+        let lim = inp.limits(i);
+        let (pe, ve, ae) = out[i].at(duration);
+        let (tv, ta) = end_tolerances(&lim, duration);
+        let tp = TOL_P + 1e-12 * out[i].p[0].abs().max(pf.abs());
+        if (pe - pf).abs() <= tp && ve.abs() <= tv && ae.abs() <= ta {
+            continue;
+        }
+        let mut p = out[i];
+        if build_dof(inp, i, d, duration, &mut work, &mut p) {
+            out[i] = p;
+        }
     }
     traj.duration = duration;
     traj.work = work;
