@@ -8,7 +8,7 @@
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
 use super::calculator::CalculationWork;
-use super::profile::Profile;
+use super::profile::{Profile, integrate};
 use super::roots::brent;
 use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check, end_tolerances};
@@ -384,6 +384,61 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
     None
 }
 
+/// The smallest plateau time `tp ∈ [0, top]` for which the head profile of `q` (sign `s`,
+/// turning acceleration `a1`) lasts `t`, in closed form; `None` if no root verifies.
+///
+/// With the plateau, the transition starts at `v1 + a1·tp`, so its `sq = (b0² + bt²)/2 + J·Δv`
+/// (see [`transition`](super::transition::transition)) is linear in `tp`, `sq = sq0 + m·tp`.
+/// Per direction `s2` of the transition its duration is `|b0 − bt|/J` (no peak),
+/// `(2·√sq − b0 − bt)/J` (peak below the limit) or `(2·lim − b0 − bt)/J + (sq − lim²)/(J·lim)`
+/// (plateau at the limit), so `tau + tp + duration = t` is linear in `tp`, or quadratic after
+/// squaring `2·√sq = J·(t − tau − tp) + b0 + bt`. Every root is verified on the real profile
+/// (one transition each): at most 8 evaluations instead of a Brent of up to 100.
+fn plateau_time(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) -> Option<Real> {
+    let l = &q.lim;
+    let jm = l.j_max;
+    let tau = (s * (a1 - q.a0) / jm).max(0.0);
+    let (_, v1, _) = integrate(0.0, q.v0, q.a0, s * jm, tau);
+    let dv0 = q.vf - v1;
+    let rest = t - tau;
+    // The duration tolerance of the profiles [`turn_step2`] keeps.
+    let tol = 1e-10 * t.max(1.0);
+    let mut best: Option<Real> = None;
+    let mut consider = |tp: Real| {
+        if !(tp >= 0.0 && tp <= top) || best.is_some_and(|b| b <= tp) {
+            return;
+        }
+        if (q.head(s, a1, tp).1 - t).abs() <= tol {
+            best = Some(tp);
+        }
+    };
+    for s2 in [1.0, -1.0] {
+        let lim = if s2 > 0.0 { l.a_max } else { -l.a_min };
+        let (b0, bt) = (s2 * a1, s2 * q.af);
+        let sq0 = 0.5 * (b0 * b0 + bt * bt) + jm * s2 * dv0;
+        let m = -jm * s2 * a1;
+        // No peak: the duration does not depend on tp.
+        consider(rest - (b0 - bt).abs() / jm);
+        // Plateau at the limit: linear.
+        let k = 1.0 + m / (jm * lim);
+        if k != 0.0 {
+            consider((rest - (2.0 * lim - b0 - bt) / jm - (sq0 - lim * lim) / (jm * lim)) / k);
+        }
+        // Peak below the limit: J² tp² − (2·R0·J + 4m) tp + R0² − 4·sq0 = 0.
+        let r0 = jm * rest + b0 + bt;
+        let (qa, qb, qc) = (jm * jm, -(2.0 * r0 * jm + 4.0 * m), r0 * r0 - 4.0 * sq0);
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let w = -0.5 * (qb + qb.signum() * disc.sqrt());
+            if w != 0.0 {
+                consider(w / qa);
+                consider(qc / w);
+            }
+        }
+    }
+    best
+}
+
 /// Grid points of the turning acceleration in [`turn_step2`].
 const TURN_SAMPLES: usize = 8;
 
@@ -426,7 +481,10 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
                 if ht < 0.0 {
                     return None;
                 }
-                Some(brent(h, 0.0, top, h0, ht))
+                // No bracketing Brent here: where h changes sign without a root, it jumps (the
+                // transition turns direction) and Brent would take its 100 iterations to find
+                // the jump (measured: 70 % of the calls of a slow 7-DOF input).
+                plateau_time(&q, sf, a1, t, top)
             };
             let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
             // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
