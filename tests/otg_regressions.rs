@@ -12,8 +12,9 @@
 //!   DOF whose velocity was still outside its limits after the brake; a cruise inherited the
 //!   acceleration residue of half 1 and drifted 1e-12 past the velocity limit after 100 s; an
 //!   unsynchronized snapped DOF drifted out of the final tolerance before the others arrived;
-//!   and three high-limit cases where rsruckig's shorter profile exceeds the jerk limit (an
-//!   invalid profile is no duration bound; the families now skip the comparison there).
+//!   three high-limit cases where rsruckig's shorter profile exceeds the jerk limit (an
+//!   invalid profile is no duration bound; the families now skip the comparison there); and
+//!   three tail profiles turning next to the edge of the feasible turning accelerations.
 //! - brake case 15893 and high-limits case 19352 of the 400 000-case families run, and
 //!   tracking_paper episode 393 of a 2 000 000-cycle run.
 
@@ -148,5 +149,5 @@ fn long_run_cases() {
             panic!("{} (was: {}): {e}\n    input: {line}", v["id"], v["was"]);
         }
     }
-    assert!(n >= 16, "{n}");
+    assert!(n >= 19, "{n}");
 }

@@ -458,94 +458,153 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
             seeds[k] = a;
         }
     }
-    for tail in [false, true] {
-        let q = if tail { pb.reversed() } else { *pb };
-        let l = q.lim;
-        for s in [1i8, -1] {
-            let sf = Real::from(s);
-            let lim_a = if s > 0 { l.a_max } else { l.a_min };
-            let (lo, hi) = (q.a0, lim_a);
-            if (hi - lo) * sf <= 0.0 {
-                continue;
-            }
-            // Plateau time giving duration t at turning acceleration a1 (None if infeasible).
-            let plateau = |a1: Real| -> Option<Real> {
-                let h = |tp: Real| q.head(sf, a1, tp).1 - t;
-                let h0 = h(0.0);
-                if h0 > 0.0 {
-                    return None;
+    // Pass 1: sign changes of the position error between grid points where the duration can
+    // be met. Pass 2 (only when pass 1 found nothing): the edges of that feasible set between
+    // a feasible and an infeasible grid point, located by bisection, where a root next to the
+    // edge has no bracket on the grid (the long-run failures high 305972, 402366 and
+    // brake 263722: rsruckig's tail profile turned at 5514 in a feasible range of width 1500
+    // out of 15 000).
+    for edges in [false, true] {
+        for tail in [false, true] {
+            let q = if tail { pb.reversed() } else { *pb };
+            let l = q.lim;
+            for s in [1i8, -1] {
+                let sf = Real::from(s);
+                let lim_a = if s > 0 { l.a_max } else { l.a_min };
+                let (lo, hi) = (q.a0, lim_a);
+                if (hi - lo) * sf <= 0.0 {
+                    continue;
                 }
-                let tau = (sf * (a1 - q.a0) / l.j_max).max(0.0);
-                let top = (t - tau).max(0.0);
-                let ht = h(top);
-                if ht < 0.0 {
-                    return None;
-                }
-                // No bracketing Brent here: where h changes sign without a root, it jumps (the
-                // transition turns direction) and Brent would take its 100 iterations to find
-                // the jump (measured: 70 % of the calls of a slow 7-DOF input).
-                plateau_time(&q, sf, a1, t, top)
-            };
-            let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
-            // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
-            let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
-            let mut nx = 0;
-            for k in 0..=TURN_SAMPLES {
-                xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
-                nx += 1;
-            }
-            for &a in &seeds {
-                let a = if tail { -a } else { a };
-                if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
-                    xs[nx] = a;
+                // Plateau time giving duration t at turning acceleration a1 (None if infeasible).
+                let plateau = |a1: Real| -> Option<Real> {
+                    let h = |tp: Real| q.head(sf, a1, tp).1 - t;
+                    let h0 = h(0.0);
+                    if h0 > 0.0 {
+                        return None;
+                    }
+                    let tau = (sf * (a1 - q.a0) / l.j_max).max(0.0);
+                    let top = (t - tau).max(0.0);
+                    let ht = h(top);
+                    if ht < 0.0 {
+                        return None;
+                    }
+                    // No bracketing Brent here: where h changes sign without a root, it jumps (the
+                    // transition turns direction) and Brent would take its 100 iterations to find
+                    // the jump (measured: 70 % of the calls of a slow 7-DOF input).
+                    plateau_time(&q, sf, a1, t, top)
+                };
+                let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
+                // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
+                let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
+                let mut nx = 0;
+                for k in 0..=TURN_SAMPLES {
+                    xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
                     nx += 1;
                 }
-            }
-            let xs = &mut xs[..nx];
-            xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
-            let mut prev: Option<(Real, Real)> = None;
-            for &xb in xs.iter() {
-                let gb = g(xb);
-                let mut found = None;
-                if let Some((gv, tp)) = gb {
-                    if gv == 0.0 {
-                        found = Some((xb, tp));
-                    } else if let Some((xa, ga)) = prev
-                        && ga != 0.0
-                        && (ga < 0.0) != (gv < 0.0)
-                    {
-                        let x = brent(|x| g(x).map_or(Real::NAN, |r| r.0), xa, xb, ga, gv);
-                        if let Some((_, tp)) = g(x) {
-                            found = Some((x, tp));
-                        }
+                for &a in &seeds {
+                    let a = if tail { -a } else { a };
+                    if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
+                        xs[nx] = a;
+                        nx += 1;
                     }
-                    prev = Some((xb, gv));
-                } else {
-                    prev = None;
                 }
-                // The plateau root may sit on a jump of the duration (the transition turning
-                // direction): keep only profiles that really last `t`.
-                if let Some((a1, tp)) = found
-                    && (q.head(sf, a1, tp).1 - t).abs() <= 1e-10 * t.max(1.0)
-                {
-                    let c = Candidate {
-                        family: if tail {
-                            Family::Tail(s)
-                        } else {
-                            Family::Head(s)
-                        },
-                        vp: a1,
-                        tc: tp,
-                        duration: t,
-                    };
-                    if feasible(pb, &c) {
-                        return Some(c);
+                let xs = &mut xs[..nx];
+                xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
+                let mut prev: Option<(Real, Real)> = None;
+                let mut last: Option<(Real, bool)> = None;
+                for &xb in xs.iter() {
+                    let gb = g(xb);
+                    let mut found = None;
+                    if edges {
+                        if let Some((xa, valid_a)) = last
+                            && valid_a != gb.is_some()
+                        {
+                            found = edge_root(&g, xa, xb, valid_a);
+                        }
+                        last = Some((xb, gb.is_some()));
+                    } else if let Some((gv, tp)) = gb {
+                        if gv == 0.0 {
+                            found = Some((xb, tp));
+                        } else if let Some((xa, ga)) = prev
+                            && ga != 0.0
+                            && (ga < 0.0) != (gv < 0.0)
+                        {
+                            let x = brent(|x| g(x).map_or(Real::NAN, |r| r.0), xa, xb, ga, gv);
+                            if let Some((_, tp)) = g(x) {
+                                found = Some((x, tp));
+                            }
+                        }
+                        prev = Some((xb, gv));
+                    } else {
+                        prev = None;
+                    }
+                    // The plateau root may sit on a jump of the duration (the transition turning
+                    // direction): keep only profiles that really last `t`.
+                    if let Some((a1, tp)) = found
+                        && (q.head(sf, a1, tp).1 - t).abs() <= 1e-10 * t.max(1.0)
+                    {
+                        let c = Candidate {
+                            family: if tail {
+                                Family::Tail(s)
+                            } else {
+                                Family::Head(s)
+                            },
+                            vp: a1,
+                            tc: tp,
+                            duration: t,
+                        };
+                        if feasible(pb, &c) {
+                            return Some(c);
+                        }
                     }
                 }
             }
         }
     }
     None
+}
+
+/// Bisection steps of [`edge_root`] (the edge to 2⁻²⁴ of a grid cell).
+const EDGE_STEPS: usize = 24;
+
+/// A root of `g` (position error and plateau time, `None` where the duration cannot be met)
+/// between the grid point of `[xa, xb]` where it is defined (`xa` if `valid_a`) and the edge
+/// of its domain inside the cell, found by bisection on the domain (bounded: `EDGE_STEPS`
+/// evaluations of `g`) and then by Brent if `g` changes sign on that side.
+fn edge_root(
+    g: &impl Fn(Real) -> Option<(Real, Real)>,
+    xa: Real,
+    xb: Real,
+    valid_a: bool,
+) -> Option<(Real, Real)> {
+    let (mut inside, mut outside) = if valid_a { (xa, xb) } else { (xb, xa) };
+    let (g_in, _) = g(inside)?;
+    let (mut x_edge, mut g_edge) = (inside, g_in);
+    for _ in 0..EDGE_STEPS {
+        let m = 0.5 * (inside + outside);
+        match g(m) {
+            Some((gm, _)) => {
+                (x_edge, g_edge) = (m, gm);
+                inside = m;
+            }
+            None => outside = m,
+        }
+    }
+    if g_edge == 0.0 {
+        return g(x_edge).map(|(_, tp)| (x_edge, tp));
+    }
+    let x_in = if valid_a { xa } else { xb };
+    if g_in == 0.0 || (g_in < 0.0) == (g_edge < 0.0) {
+        return None;
+    }
+    let x = brent(
+        |x| g(x).map_or(Real::NAN, |r| r.0),
+        x_in,
+        x_edge,
+        g_in,
+        g_edge,
+    );
+    g(x).map(|(_, tp)| (x, tp))
 }
 
 #[cfg(test)]
