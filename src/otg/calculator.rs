@@ -379,11 +379,11 @@ pub(crate) fn calculate<const N: usize>(
         };
         // No NaN or infinity ever leaves the calculator: brake instead.
         let (pe, ve, ae) = out[i].end();
-        if !ok
-            || !(pe.is_finite()
-                && ve.is_finite()
-                && ae.is_finite()
-                && out[i].duration().is_finite())
+        if !(ok
+            && pe.is_finite()
+            && ve.is_finite()
+            && ae.is_finite()
+            && out[i].duration().is_finite())
         {
             fallback = Some(FallbackKind::Brake);
             out[i] = brake_to_rest(
