@@ -64,13 +64,20 @@
 //! which every synchronized DOF has a valid profile of exactly that duration.
 //!
 //! ## Known limits
-//! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau, the
-//!   alternating family and the snapped profiles, but not every profile shape of the peer's
-//!   step 2. When step 2 finds no profile of the synchronized duration, a denser search of
-//!   that DOF (failure path only) looks for the end of a blocked interval step 1 missed and
-//!   offers it as a later synchronization candidate. Measured (README, OTG section): 0
-//!   failures in the 220 000 CI cases and in 1 000 368 cases; 2 in 2 000 000 (durations
-//!   longer than the peer's, no fallback); 0 fallback cycles in the paper scenario.
+//! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau (its
+//!   time in closed form; when the grid of turning accelerations finds nothing, the edges of
+//!   the feasible range are searched too), the alternating family and the snapped profiles,
+//!   but not every profile shape of the peer's step 2. When step 2 finds no profile of the
+//!   synchronized duration, a denser search of that DOF (failure path only, at most once per
+//!   answer) looks for the end of a blocked interval step 1 missed and offers it as a later
+//!   synchronization candidate. Measured (README, OTG section): 0 failures in the 220 000 CI
+//!   cases and in 1 000 368 cases; of the 21 failures of the 10 M run, 20 are fixed or were
+//!   the peer's (a profile beyond the jerk limit) and 1 is a time-optimal profile step 1
+//!   misses (target_va 53772); 0 fallback cycles in the paper scenario.
+//! - Work per calculation is bounded: at most `N·(MAX_CANDIDATES + 1) + 1` synchronized
+//!   durations are tried, each building the DOFs until the first that fails (the one that
+//!   failed last is tried first), every search has a fixed number of grid points and every
+//!   root finder a fixed iteration cap. [`Trajectory::work`] counts what one calculation did.
 //! - Speed: step 1 isolates the roots of the displacement exactly per smooth piece (its
 //!   stationary points come from a polynomial of degree ≤ 3), then one bounded Brent per
 //!   monotone part; the whole `update` is still about 2× slower than rsruckig's closed forms.
