@@ -7,9 +7,11 @@
 //! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
+use super::calculator::CalculationWork;
+use super::profile::{Profile, integrate};
 use super::roots::brent;
 use super::roots::golden_min;
-use super::step1::{Candidate, Family, PositionProblem, Step1, check};
+use super::step1::{Candidate, Family, PositionProblem, Step1, check, end_tolerances};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -18,8 +20,41 @@ const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
 /// Largest number of grid points.
 const MAX_POINTS: usize = 8 + 7 * 3 + super::step1::MAX_CANDIDATES;
 
+/// [`check`], also for a start velocity still outside its limits after the brake (a brake that
+/// cannot avoid an overshoot with the given jerk stops there): the leading segments until the
+/// velocity is back inside belong to the brake, as in the calculator's validation (wide case
+/// 542029 of the 10 M run: every head / tail profile of such a DOF was rejected, and the
+/// synchronized duration was 4 % longer than rsruckig's).
+fn feasible(pb: &PositionProblem, c: &Candidate) -> bool {
+    let l = &pb.lim;
+    if pb.v0 <= l.v_max && pb.v0 >= l.v_min {
+        return check(pb, c);
+    }
+    let (seg, n) = pb.segments(c);
+    let mut p = Profile::start(0.0, pb.v0, pb.a0);
+    for &(j, t) in &seg[..n] {
+        p.push(j, t);
+    }
+    while p.brake_count < p.count && (p.v[p.brake_count] > l.v_max || p.v[p.brake_count] < l.v_min)
+    {
+        p.brake_count += 1;
+    }
+    let (pe, ve, ae) = p.end();
+    let (tv, ta) = end_tolerances(l, p.duration());
+    (pe - pb.dp).abs() < pb.p_tol
+        && (ve - pb.vf).abs() < tv
+        && (ae - pb.af).abs() < ta
+        && p.within_limits(l.v_min, l.v_max, l.a_min, l.a_max)
+}
+
 /// A profile of duration `t` (without brake) for one DOF; `None` when none was found.
-pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candidate> {
+pub(crate) fn step2(
+    pb: &PositionProblem,
+    s1: &Step1,
+    t: Real,
+    work: &mut CalculationWork,
+) -> Option<Candidate> {
+    work.step2 += 1;
     // A step-1 candidate of exactly this duration (the time-optimal one, or the right end of a
     // blocked interval).
     for k in 0..s1.count {
@@ -36,7 +71,7 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
             duration: t,
             ..best_c
         };
-        if check(pb, &c) {
+        if feasible(pb, &c) {
             return Some(c);
         }
     }
@@ -71,12 +106,13 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
                 tc,
                 duration: tt + tc,
             };
-            if check(pb, &c) {
+            if feasible(pb, &c) {
                 return Some(c);
             }
         }
     }
 
+    work.step2_grid += 1;
     let mut bps = [0.0; 8];
     let nb = pb.breakpoints(&mut bps);
     let mut xs = [0.0; MAX_POINTS];
@@ -169,7 +205,11 @@ pub(crate) fn step2(pb: &PositionProblem, s1: &Step1, t: Real) -> Option<Candida
     if best.is_some() {
         return best;
     }
-    turn_step2(pb, &best_c, t).or_else(|| alternating_step2(pb, t))
+    work.step2_turn += 1;
+    turn_step2(pb, &best_c, t).or_else(|| {
+        work.step2_alternating += 1;
+        alternating_step2(pb, t)
+    })
 }
 
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
@@ -206,7 +246,7 @@ pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate
             tc: 0.0,
             duration: tt,
         };
-        if check(pb, &c) {
+        if feasible(pb, &c) {
             best = Some(c);
         }
     };
@@ -334,7 +374,7 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                         tc: t2,
                         duration: t,
                     };
-                    if check(pb, &c) {
+                    if feasible(pb, &c) {
                         return Some(c);
                     }
                 }
@@ -342,6 +382,61 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
         }
     }
     None
+}
+
+/// The smallest plateau time `tp ∈ [0, top]` for which the head profile of `q` (sign `s`,
+/// turning acceleration `a1`) lasts `t`, in closed form; `None` if no root verifies.
+///
+/// With the plateau, the transition starts at `v1 + a1·tp`, so its `sq = (b0² + bt²)/2 + J·Δv`
+/// (see [`transition`](super::transition::transition)) is linear in `tp`, `sq = sq0 + m·tp`.
+/// Per direction `s2` of the transition its duration is `|b0 − bt|/J` (no peak),
+/// `(2·√sq − b0 − bt)/J` (peak below the limit) or `(2·lim − b0 − bt)/J + (sq − lim²)/(J·lim)`
+/// (plateau at the limit), so `tau + tp + duration = t` is linear in `tp`, or quadratic after
+/// squaring `2·√sq = J·(t − tau − tp) + b0 + bt`. Every root is verified on the real profile
+/// (one transition each): at most 8 evaluations instead of a Brent of up to 100.
+fn plateau_time(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) -> Option<Real> {
+    let l = &q.lim;
+    let jm = l.j_max;
+    let tau = (s * (a1 - q.a0) / jm).max(0.0);
+    let (_, v1, _) = integrate(0.0, q.v0, q.a0, s * jm, tau);
+    let dv0 = q.vf - v1;
+    let rest = t - tau;
+    // The duration tolerance of the profiles [`turn_step2`] keeps.
+    let tol = 1e-10 * t.max(1.0);
+    let mut best: Option<Real> = None;
+    let mut consider = |tp: Real| {
+        if !(tp >= 0.0 && tp <= top) || best.is_some_and(|b| b <= tp) {
+            return;
+        }
+        if (q.head(s, a1, tp).1 - t).abs() <= tol {
+            best = Some(tp);
+        }
+    };
+    for s2 in [1.0, -1.0] {
+        let lim = if s2 > 0.0 { l.a_max } else { -l.a_min };
+        let (b0, bt) = (s2 * a1, s2 * q.af);
+        let sq0 = 0.5 * (b0 * b0 + bt * bt) + jm * s2 * dv0;
+        let m = -jm * s2 * a1;
+        // No peak: the duration does not depend on tp.
+        consider(rest - (b0 - bt).abs() / jm);
+        // Plateau at the limit: linear.
+        let k = 1.0 + m / (jm * lim);
+        if k != 0.0 {
+            consider((rest - (2.0 * lim - b0 - bt) / jm - (sq0 - lim * lim) / (jm * lim)) / k);
+        }
+        // Peak below the limit: J² tp² − (2·R0·J + 4m) tp + R0² − 4·sq0 = 0.
+        let r0 = jm * rest + b0 + bt;
+        let (qa, qb, qc) = (jm * jm, -(2.0 * r0 * jm + 4.0 * m), r0 * r0 - 4.0 * sq0);
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let w = -0.5 * (qb + qb.signum() * disc.sqrt());
+            if w != 0.0 {
+                consider(w / qa);
+                consider(qc / w);
+            }
+        }
+    }
+    best
 }
 
 /// Grid points of the turning acceleration in [`turn_step2`].
@@ -363,91 +458,153 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
             seeds[k] = a;
         }
     }
-    for tail in [false, true] {
-        let q = if tail { pb.reversed() } else { *pb };
-        let l = q.lim;
-        for s in [1i8, -1] {
-            let sf = Real::from(s);
-            let lim_a = if s > 0 { l.a_max } else { l.a_min };
-            let (lo, hi) = (q.a0, lim_a);
-            if (hi - lo) * sf <= 0.0 {
-                continue;
-            }
-            // Plateau time giving duration t at turning acceleration a1 (None if infeasible).
-            let plateau = |a1: Real| -> Option<Real> {
-                let h = |tp: Real| q.head(sf, a1, tp).1 - t;
-                let h0 = h(0.0);
-                if h0 > 0.0 {
-                    return None;
+    // Pass 1: sign changes of the position error between grid points where the duration can
+    // be met. Pass 2 (only when pass 1 found nothing): the edges of that feasible set between
+    // a feasible and an infeasible grid point, located by bisection, where a root next to the
+    // edge has no bracket on the grid (the long-run failures high 305972, 402366 and
+    // brake 263722: rsruckig's tail profile turned at 5514 in a feasible range of width 1500
+    // out of 15 000).
+    for edges in [false, true] {
+        for tail in [false, true] {
+            let q = if tail { pb.reversed() } else { *pb };
+            let l = q.lim;
+            for s in [1i8, -1] {
+                let sf = Real::from(s);
+                let lim_a = if s > 0 { l.a_max } else { l.a_min };
+                let (lo, hi) = (q.a0, lim_a);
+                if (hi - lo) * sf <= 0.0 {
+                    continue;
                 }
-                let tau = (sf * (a1 - q.a0) / l.j_max).max(0.0);
-                let top = (t - tau).max(0.0);
-                let ht = h(top);
-                if ht < 0.0 {
-                    return None;
-                }
-                Some(brent(h, 0.0, top, h0, ht))
-            };
-            let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
-            // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
-            let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
-            let mut nx = 0;
-            for k in 0..=TURN_SAMPLES {
-                xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
-                nx += 1;
-            }
-            for &a in &seeds {
-                let a = if tail { -a } else { a };
-                if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
-                    xs[nx] = a;
+                // Plateau time giving duration t at turning acceleration a1 (None if infeasible).
+                let plateau = |a1: Real| -> Option<Real> {
+                    let h = |tp: Real| q.head(sf, a1, tp).1 - t;
+                    let h0 = h(0.0);
+                    if h0 > 0.0 {
+                        return None;
+                    }
+                    let tau = (sf * (a1 - q.a0) / l.j_max).max(0.0);
+                    let top = (t - tau).max(0.0);
+                    let ht = h(top);
+                    if ht < 0.0 {
+                        return None;
+                    }
+                    // No bracketing Brent here: where h changes sign without a root, it jumps (the
+                    // transition turns direction) and Brent would take its 100 iterations to find
+                    // the jump (measured: 70 % of the calls of a slow 7-DOF input).
+                    plateau_time(&q, sf, a1, t, top)
+                };
+                let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
+                // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
+                let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
+                let mut nx = 0;
+                for k in 0..=TURN_SAMPLES {
+                    xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
                     nx += 1;
                 }
-            }
-            let xs = &mut xs[..nx];
-            xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
-            let mut prev: Option<(Real, Real)> = None;
-            for &xb in xs.iter() {
-                let gb = g(xb);
-                let mut found = None;
-                if let Some((gv, tp)) = gb {
-                    if gv == 0.0 {
-                        found = Some((xb, tp));
-                    } else if let Some((xa, ga)) = prev
-                        && ga != 0.0
-                        && (ga < 0.0) != (gv < 0.0)
-                    {
-                        let x = brent(|x| g(x).map_or(Real::NAN, |r| r.0), xa, xb, ga, gv);
-                        if let Some((_, tp)) = g(x) {
-                            found = Some((x, tp));
-                        }
+                for &a in &seeds {
+                    let a = if tail { -a } else { a };
+                    if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
+                        xs[nx] = a;
+                        nx += 1;
                     }
-                    prev = Some((xb, gv));
-                } else {
-                    prev = None;
                 }
-                // The plateau root may sit on a jump of the duration (the transition turning
-                // direction): keep only profiles that really last `t`.
-                if let Some((a1, tp)) = found
-                    && (q.head(sf, a1, tp).1 - t).abs() <= 1e-10 * t.max(1.0)
-                {
-                    let c = Candidate {
-                        family: if tail {
-                            Family::Tail(s)
-                        } else {
-                            Family::Head(s)
-                        },
-                        vp: a1,
-                        tc: tp,
-                        duration: t,
-                    };
-                    if check(pb, &c) {
-                        return Some(c);
+                let xs = &mut xs[..nx];
+                xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
+                let mut prev: Option<(Real, Real)> = None;
+                let mut last: Option<(Real, bool)> = None;
+                for &xb in xs.iter() {
+                    let gb = g(xb);
+                    let mut found = None;
+                    if edges {
+                        if let Some((xa, valid_a)) = last
+                            && valid_a != gb.is_some()
+                        {
+                            found = edge_root(&g, xa, xb, valid_a);
+                        }
+                        last = Some((xb, gb.is_some()));
+                    } else if let Some((gv, tp)) = gb {
+                        if gv == 0.0 {
+                            found = Some((xb, tp));
+                        } else if let Some((xa, ga)) = prev
+                            && ga != 0.0
+                            && (ga < 0.0) != (gv < 0.0)
+                        {
+                            let x = brent(|x| g(x).map_or(Real::NAN, |r| r.0), xa, xb, ga, gv);
+                            if let Some((_, tp)) = g(x) {
+                                found = Some((x, tp));
+                            }
+                        }
+                        prev = Some((xb, gv));
+                    } else {
+                        prev = None;
+                    }
+                    // The plateau root may sit on a jump of the duration (the transition turning
+                    // direction): keep only profiles that really last `t`.
+                    if let Some((a1, tp)) = found
+                        && (q.head(sf, a1, tp).1 - t).abs() <= 1e-10 * t.max(1.0)
+                    {
+                        let c = Candidate {
+                            family: if tail {
+                                Family::Tail(s)
+                            } else {
+                                Family::Head(s)
+                            },
+                            vp: a1,
+                            tc: tp,
+                            duration: t,
+                        };
+                        if feasible(pb, &c) {
+                            return Some(c);
+                        }
                     }
                 }
             }
         }
     }
     None
+}
+
+/// Bisection steps of [`edge_root`] (the edge to 2⁻²⁴ of a grid cell).
+const EDGE_STEPS: usize = 24;
+
+/// A root of `g` (position error and plateau time, `None` where the duration cannot be met)
+/// between the grid point of `[xa, xb]` where it is defined (`xa` if `valid_a`) and the edge
+/// of its domain inside the cell, found by bisection on the domain (bounded: `EDGE_STEPS`
+/// evaluations of `g`) and then by Brent if `g` changes sign on that side.
+fn edge_root(
+    g: &impl Fn(Real) -> Option<(Real, Real)>,
+    xa: Real,
+    xb: Real,
+    valid_a: bool,
+) -> Option<(Real, Real)> {
+    let (mut inside, mut outside) = if valid_a { (xa, xb) } else { (xb, xa) };
+    let (g_in, _) = g(inside)?;
+    let (mut x_edge, mut g_edge) = (inside, g_in);
+    for _ in 0..EDGE_STEPS {
+        let m = 0.5 * (inside + outside);
+        match g(m) {
+            Some((gm, _)) => {
+                (x_edge, g_edge) = (m, gm);
+                inside = m;
+            }
+            None => outside = m,
+        }
+    }
+    if g_edge == 0.0 {
+        return g(x_edge).map(|(_, tp)| (x_edge, tp));
+    }
+    let x_in = if valid_a { xa } else { xb };
+    if g_in == 0.0 || (g_in < 0.0) == (g_edge < 0.0) {
+        return None;
+    }
+    let x = brent(
+        |x| g(x).map_or(Real::NAN, |r| r.0),
+        x_in,
+        x_edge,
+        g_in,
+        g_edge,
+    );
+    g(x).map(|(_, tp)| (x, tp))
 }
 
 #[cfg(test)]
@@ -475,7 +632,7 @@ mod tests {
         };
         let s1 = step1(&pb).unwrap();
         for t in [3.2, 4.0, 10.0, 100.0] {
-            let c = step2(&pb, &s1, t).unwrap();
+            let c = step2(&pb, &s1, t, &mut CalculationWork::default()).unwrap();
             assert!((c.duration - t).abs() < 1e-12);
             let (d, tt) = pb.eval(c.vp);
             assert!((d + c.vp * (t - tt) - 1.0).abs() < 1e-12);
