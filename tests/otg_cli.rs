@@ -1,9 +1,7 @@
 //! `otg-servo otg` run as a process: the JSON-lines contract of issue #2.
 
+mod cli_support;
 mod common;
-
-use std::io::Write;
-use std::process::{Command, Stdio};
 
 use common::checker::Generator;
 use common::families::Family;
@@ -13,24 +11,9 @@ use serde_json::Value;
 
 /// Runs the tool with `args` on `input`; returns its exit success and the output lines.
 fn run(args: &[&str], input: &str) -> (bool, Vec<Value>) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_otg-servo"))
-        .arg("otg")
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary starts");
-    let mut stdin = child.stdin.take().expect("stdin is piped");
-    match stdin.write_all(input.as_bytes()) {
-        Ok(()) => {}
-        // A tool that refuses its arguments may exit before it reads: its exit status and its
-        // output are what the tests assert, not whether the pipe was still open.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
-        Err(e) => panic!("stdin takes the input: {e}"),
-    }
-    drop(stdin);
-    let out = child.wait_with_output().expect("the binary runs");
+    let mut all = vec!["otg"];
+    all.extend_from_slice(args);
+    let out = cli_support::run_tool(&all, input);
     let lines = String::from_utf8(out.stdout)
         .expect("utf-8 output")
         .lines()
