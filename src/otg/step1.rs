@@ -705,6 +705,37 @@ pub(crate) fn end_tolerances(l: &Limits, t: Real) -> (Real, Real) {
     )
 }
 
+/// The parameter ranges of the head family of sign `s` (±1): `a1` from `a0` to the returned
+/// `hi` without plateau, then (only when `hi` is the acceleration limit) the plateau time at
+/// the limit in `[0, tp_end]` (`tp_end ≤ 0`: no plateau range). `None`: no such profile.
+///
+/// The shape `s, −s, s` with turning accelerations `a1`, `a2` is already in the peak family
+/// when the middle segment crosses zero; otherwise `a1` lies on the far side of zero from the
+/// limit (needs `s·a0 < 0`) or `a2` on the near side (needs `s·af > 0`).
+fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
+    let l = &pb.lim;
+    let lim_a = if s > 0.0 { l.a_max } else { l.a_min };
+    let (a0s, afs) = (s * pb.a0, s * pb.af);
+    if !(a0s < 0.0 || afs > 0.0) {
+        return None;
+    }
+    let hi = if afs > 0.0 { lim_a } else { 0.0 };
+    if afs <= 0.0 {
+        return Some(((pb.a0, hi), 0.0));
+    }
+    // The plateau ends where the velocity would leave its limit.
+    let (_, v1, _) = integrate(
+        0.0,
+        pb.v0,
+        pb.a0,
+        s * l.j_max,
+        (s * (lim_a - pb.a0) / l.j_max).max(0.0),
+    );
+    let v_lim = if s > 0.0 { l.v_max } else { l.v_min };
+    let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
+    Some(((pb.a0, hi), tp_end))
+}
+
 /// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
 /// candidates of the original).
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
@@ -719,21 +750,28 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         } else {
             Family::Head(s)
         };
-        // The last evaluation `((a1, tp), T)`: a root found by Brent is its last evaluated
-        // point, whose duration is then reused.
-        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN));
+        // The last evaluation `((a1, tp), T, D − Δp)`: a root found by Brent is its last
+        // evaluated point, whose duration and residual are then reused.
+        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN, Real::NAN));
         let eval = |a1: Real, tp: Real| {
             let (d, t, _, _) = pb.head(sf, a1, tp);
-            last.set(((a1, tp), t));
+            last.set(((a1, tp), t, d - pb.dp));
             d - pb.dp
         };
         let add = |out: &mut Step1, a1: Real, tp: Real, orig: &PositionProblem| {
-            let (key, t) = last.get();
-            let t = if key == (a1, tp) {
-                t
+            let (key, t, g) = last.get();
+            let (t, g) = if key == (a1, tp) {
+                (t, g)
             } else {
-                pb.head(sf, a1, tp).1
+                let (d, t, _, _) = pb.head(sf, a1, tp);
+                (t, d - pb.dp)
             };
+            // Closed-form end test first: `D` is the profile's end position up to rounding
+            // far below the tolerance, so a root that misses `Δp` by twice the tolerance (a
+            // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
+            if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
+                return;
+            }
             let c = Candidate {
                 family: fam,
                 vp: a1,
@@ -745,14 +783,9 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             }
         };
         let orig = if tail { pb.reversed() } else { *pb };
-        // The shape s, −s, s with turning accelerations a1, a2 is already in the peak family
-        // when the middle segment crosses zero; otherwise a1 lies on the far side of zero from
-        // the limit (needs s·a0 < 0) or a2 on the near side (needs s·af > 0).
-        let (a0s, afs) = (sf * pb.a0, sf * pb.af);
-        if !(a0s < 0.0 || afs > 0.0) {
+        let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
             continue;
-        }
-        let (lo, hi) = (pb.a0, if afs > 0.0 { lim_a } else { 0.0 });
+        };
         // D − Δp at `a1 = hi` without plateau, the start of the plateau range below.
         let mut at_hi: Option<Real> = None;
         if (hi - lo) * sf > 0.0 {
@@ -778,16 +811,7 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             at_hi = Some(ga);
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
-        let (_, v1, _) = integrate(
-            0.0,
-            pb.v0,
-            pb.a0,
-            sf * l.j_max,
-            (sf * (lim_a - pb.a0) / l.j_max).max(0.0),
-        );
-        let v_lim = if s > 0 { l.v_max } else { l.v_min };
-        let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
-        if afs > 0.0 && tp_end > 0.0 {
+        if tp_end > 0.0 {
             let g = |tp: Real| eval(lim_a, tp);
             let mut xa = 0.0;
             // With `afs > 0` the range above ended at `hi = lim_a`.
@@ -942,6 +966,95 @@ mod tests {
             }
         }
         assert!(changes > 200, "{changes}");
+    }
+
+    #[test]
+    #[ignore = "fails today: the 4-point grids of turn_candidates miss 5 of 897 checked roots \
+                (two roots in one grid cell of the plateau range); exact isolation pending"]
+    fn every_checked_sign_change_of_the_turn_families_is_a_candidate() {
+        // For the head family of the problem and of its reverse (the tail family), every sign
+        // change of D − Δp on a dense grid of each parameter range (turning acceleration
+        // without plateau, then the plateau at the limit) whose root passes `check` has a
+        // candidate of that family in its grid cell. Misses are counted (the first few
+        // printed) so that a fix shows how many remain.
+        let mut r = crate::math::SplitMix(17);
+        let (mut changes, mut kept, mut missed) = (0, 0, 0);
+        for _ in 0..1500 {
+            let mut pb = random_problem(&mut r);
+            pb.dp *= 0.3;
+            let s = step1(&pb).expect("step 1");
+            for (tail, q) in [(false, pb), (true, pb.reversed())] {
+                for sg in [1i8, -1] {
+                    let sf = Real::from(sg);
+                    let fam = if tail {
+                        Family::Tail(sg)
+                    } else {
+                        Family::Head(sg)
+                    };
+                    let Some(((lo, hi), tp_end)) = turn_ranges(&q, sf) else {
+                        continue;
+                    };
+                    let m = 1000;
+                    // Range 0: `a1` in [lo, hi] without plateau; range 1: `tp` in [0, tp_end].
+                    for range in 0..2 {
+                        let (a, b) = if range == 0 { (lo, hi) } else { (0.0, tp_end) };
+                        if (range == 0 && (b - a) * sf <= 0.0) || (range == 1 && b <= 0.0) {
+                            continue;
+                        }
+                        let at = |x: Real| {
+                            if range == 0 { (x, 0.0) } else { (hi, x) }
+                        };
+                        let g = |x: Real| {
+                            let (a1, tp) = at(x);
+                            q.head(sf, a1, tp).0 - q.dp
+                        };
+                        let x_of = |i: usize| a + (b - a) * (i as Real) / (m as Real);
+                        let mut prev = g(a);
+                        for i in 1..=m {
+                            let gi = g(x_of(i));
+                            if gi != 0.0 && prev != 0.0 && (gi < 0.0) != (prev < 0.0) {
+                                changes += 1;
+                                let (xa, xb) = (x_of(i - 1), x_of(i));
+                                let x = brent(g, xa, xb, prev, gi);
+                                let (a1, tp) = at(x);
+                                let c = Candidate {
+                                    family: fam,
+                                    vp: a1,
+                                    tc: tp,
+                                    duration: q.head(sf, a1, tp).1,
+                                };
+                                if check(&pb, &c) {
+                                    kept += 1;
+                                    let (ca, cb) = (xa.min(xb), xa.max(xb));
+                                    let hit = s.candidates[..s.count].iter().any(|c| {
+                                        let (cx, cy) = if range == 0 {
+                                            (c.vp, c.tc)
+                                        } else {
+                                            (c.tc, c.vp - hi)
+                                        };
+                                        c.family == fam
+                                            && cy.abs() <= 1e-12
+                                            && cx >= ca - 1e-12 * (1.0 + ca.abs())
+                                            && cx <= cb + 1e-12 * (1.0 + cb.abs())
+                                    });
+                                    if !hit {
+                                        missed += 1;
+                                        if missed < 4 {
+                                            eprintln!(
+                                                "{pb:?} {fam:?} range {range}: root {x} missed"
+                                            );
+                                        }
+                                    }
+                                }
+                            }
+                            prev = gi;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(changes > 200 && kept > 100, "{changes} {kept}");
+        assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
     }
 
     #[test]
