@@ -676,7 +676,8 @@ const SNAP_POSITION: Real = 1e-8;
 const SNAP_VELOCITY: Real = 1e-8;
 const SNAP_ACCELERATION: Real = 1e-10;
 
-/// Grid points per parameter range of the head / tail families.
+/// Grid points of the turning-acceleration range of the head / tail families (the plateau
+/// range is split exactly, see [`plateau_splits`]).
 const TURN_SAMPLES: usize = 4;
 
 /// Whether the candidate, built from rest at 0, ends at the target within the limits.
@@ -738,6 +739,12 @@ fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
 
 /// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
 /// candidates of the original).
+///
+/// The turning acceleration `a1` (no plateau) is scanned on a grid of [`TURN_SAMPLES`]
+/// intervals, which can miss two roots in one cell (rare; see the ignored test
+/// `every_checked_sign_change_of_the_turn_range_is_a_candidate`); the plateau time at the
+/// limit is split into monotone pieces in closed form ([`plateau_splits`]), so no root there
+/// is lost. Each root is tested against its closed-form residual before `check`.
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
     // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
@@ -816,8 +823,12 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             let mut xa = 0.0;
             // With `afs > 0` the range above ended at `hi = lim_a`.
             let mut ga = at_hi.unwrap_or_else(|| g(xa));
-            for k in 1..=TURN_SAMPLES {
-                let xb = tp_end * (k as Real) / (TURN_SAMPLES as Real);
+            // Monotone sub-intervals of D(tp), see [`plateau_splits`]: only their ends are
+            // evaluated, and each with a sign change holds one root.
+            let mut sp = [0.0; 7];
+            let ns = plateau_splits(pb, sf, tp_end, &mut sp);
+            for i in 0..=ns {
+                let xb = if i < ns { sp[i] } else { tp_end };
                 let gb = g(xb);
                 if gb == 0.0 {
                     add(out, lim_a, xb, &orig);
@@ -830,6 +841,89 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             }
         }
     }
+}
+
+/// The points inside `(0, tp_end)` that split `D(tp) = head(s, lim_a, tp).0` into monotone
+/// pieces, ascending; returns the count (≤ 7).
+///
+/// Mirrored by `s` (so that the plateau is at `L = s·lim_a > 0`, the other limit `M > 0`,
+/// the target `(Vf, Af)`), the velocity at the plateau's end is `v1 = Vτ + L·tp` and D is the
+/// head's displacement plus that of the transition from `(v1, L)` to `(Vf, Af)`; with
+/// `X(v)` that transition's displacement, `dD/dtp = v1 + L·X'(v1)`. A start velocity change
+/// shifts the segments before the last one and re-times the last one (anchored at the end),
+/// so `X' = (T − t_last) − v_last/a_peak` (`v_last` the velocity where the last segment
+/// starts, `a_peak` the signed peak acceleration). Three smooth pieces:
+/// - the transition continues upward (`Vf − v1 ≥` the direct change): it extends the
+///   plateau, and D is constant;
+/// - it turns down without plateau, peak `−u`, `u² = (L² + Af²)/2 + J·(v1 − Vf)`: then
+///   `J·u·dD/dtp = u³ + 3L/2·u² + (J·Vf + L²/2 − Af²/2)·u + L·(J·Vf − Af²/2)`, a cubic in `u`
+///   (monotone in `tp`), split at its roots;
+/// - it turns down with a plateau at `−M`: `dD/dtp` is linear in `v1`, zero at
+///   `v1 = −L·(L + M)/(2J)`.
+///
+/// Extra points only cost an evaluation, so every candidate point is kept (the piece
+/// boundaries and all the roots, whichever piece they fall in).
+fn plateau_splits(pb: &PositionProblem, s: Real, tp_end: Real, out: &mut [Real; 7]) -> usize {
+    let l = &pb.lim;
+    let jm = l.j_max;
+    let (lim_a, other) = if s > 0.0 {
+        (l.a_max, l.a_min)
+    } else {
+        (l.a_min, l.a_max)
+    };
+    let (big_l, big_m) = (s * lim_a, -s * other);
+    let (vf, af) = (s * pb.vf, s * pb.af);
+    let (_, v_tau, _) = integrate(
+        0.0,
+        pb.v0,
+        pb.a0,
+        s * jm,
+        (s * (lim_a - pb.a0) / jm).max(0.0),
+    );
+    let v_tau = s * v_tau;
+    let tp_of = |v1: Real| (v1 - v_tau) / big_l;
+    let mut n = 0;
+    let mut push = |out: &mut [Real; 7], tp: Real| {
+        if tp > 0.0 && tp < tp_end && n < 7 {
+            out[n] = tp;
+            n += 1;
+        }
+    };
+    // Switch between continuing and turning, where D may jump (the transition does when the
+    // turn passes the target acceleration): one point on each side, so that a sign change
+    // across the jump is seen (and rejected by its residual) apart from any root beyond it.
+    let direct = (big_l + af) * 0.5 * (af - big_l).abs() / jm;
+    let t_sw = tp_of(vf - direct);
+    let gap = 1e-9 * t_sw.abs() + 1e-12;
+    push(out, t_sw - gap);
+    push(out, t_sw + gap);
+    // Onset of the plateau at −M when turning.
+    let h = 0.5 * (big_l * big_l + af * af);
+    let v_of_u = |u: Real| vf + (u * u - h) / jm;
+    push(out, tp_of(v_of_u(big_m)));
+    // Turning with a plateau: the zero of the linear slope.
+    push(out, tp_of(-big_l * (big_l + big_m) / (2.0 * jm)));
+    // Turning without plateau: the roots of the cubic in u on (0, M).
+    let c = [
+        big_l * (jm * vf - 0.5 * af * af),
+        jm * vf + 0.5 * (big_l * big_l - af * af),
+        1.5 * big_l,
+        1.0,
+    ];
+    let mut r = [0.0; 3];
+    let nr = cubic_roots_in(&c, 0.0, big_m, &mut r);
+    for &u in &r[..nr] {
+        push(out, tp_of(v_of_u(u)));
+    }
+    // Insertion sort (n ≤ 7).
+    for i in 1..n {
+        let mut k = i;
+        while k > 0 && out[k - 1] > out[k] {
+            out.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+    n
 }
 
 #[cfg(test)]
@@ -968,15 +1062,12 @@ mod tests {
         assert!(changes > 200, "{changes}");
     }
 
-    #[test]
-    #[ignore = "fails today: the 4-point grids of turn_candidates miss 5 of 897 checked roots \
-                (two roots in one grid cell of the plateau range); exact isolation pending"]
-    fn every_checked_sign_change_of_the_turn_families_is_a_candidate() {
-        // For the head family of the problem and of its reverse (the tail family), every sign
-        // change of D − Δp on a dense grid of each parameter range (turning acceleration
-        // without plateau, then the plateau at the limit) whose root passes `check` has a
-        // candidate of that family in its grid cell. Misses are counted (the first few
-        // printed) so that a fix shows how many remain.
+    /// For the head family of the problem and of its reverse (the tail family): the sign
+    /// changes of D − Δp on a dense grid of parameter range `range` (0: turning acceleration
+    /// without plateau, 1: plateau time at the limit), those whose root passes `check`, and
+    /// those of the latter without a candidate of that family in their grid cell (the first
+    /// few printed).
+    fn dense_turn_misses(range: usize) -> (usize, usize, usize) {
         let mut r = crate::math::SplitMix(17);
         let (mut changes, mut kept, mut missed) = (0, 0, 0);
         for _ in 0..1500 {
@@ -995,8 +1086,7 @@ mod tests {
                         continue;
                     };
                     let m = 1000;
-                    // Range 0: `a1` in [lo, hi] without plateau; range 1: `tp` in [0, tp_end].
-                    for range in 0..2 {
+                    {
                         let (a, b) = if range == 0 { (lo, hi) } else { (0.0, tp_end) };
                         if (range == 0 && (b - a) * sf <= 0.0) || (range == 1 && b <= 0.0) {
                             continue;
@@ -1053,7 +1143,24 @@ mod tests {
                 }
             }
         }
-        assert!(changes > 200 && kept > 100, "{changes} {kept}");
+        (changes, kept, missed)
+    }
+
+    #[test]
+    fn every_checked_sign_change_of_the_plateau_range_is_a_candidate() {
+        // Exact isolation (monotone pieces from `plateau_splits`); on these problems the
+        // 4-point grids of both ranges missed 5 roots before.
+        let (changes, kept, missed) = dense_turn_misses(1);
+        assert!(changes > 100 && kept > 50, "{changes} {kept}");
+        assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
+    }
+
+    #[test]
+    #[ignore = "fails today: the 4-point grid of the turning-acceleration range misses a root \
+                (two roots in one grid cell); exact isolation of that range is pending"]
+    fn every_checked_sign_change_of_the_turn_range_is_a_candidate() {
+        let (changes, kept, missed) = dense_turn_misses(0);
+        assert!(changes > 100 && kept > 50, "{changes} {kept}");
         assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
     }
 
