@@ -676,7 +676,8 @@ const SNAP_POSITION: Real = 1e-8;
 const SNAP_VELOCITY: Real = 1e-8;
 const SNAP_ACCELERATION: Real = 1e-10;
 
-/// Grid points per parameter range of the head / tail families.
+/// Grid points of the turning-acceleration range of the head / tail families (the plateau
+/// range is split exactly, see [`plateau_splits`]).
 const TURN_SAMPLES: usize = 4;
 
 /// Whether the candidate, built from rest at 0, ends at the target within the limits.
@@ -705,8 +706,45 @@ pub(crate) fn end_tolerances(l: &Limits, t: Real) -> (Real, Real) {
     )
 }
 
+/// The parameter ranges of the head family of sign `s` (±1): `a1` from `a0` to the returned
+/// `hi` without plateau, then (only when `hi` is the acceleration limit) the plateau time at
+/// the limit in `[0, tp_end]` (`tp_end ≤ 0`: no plateau range). `None`: no such profile.
+///
+/// The shape `s, −s, s` with turning accelerations `a1`, `a2` is already in the peak family
+/// when the middle segment crosses zero; otherwise `a1` lies on the far side of zero from the
+/// limit (needs `s·a0 < 0`) or `a2` on the near side (needs `s·af > 0`).
+fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
+    let l = &pb.lim;
+    let lim_a = if s > 0.0 { l.a_max } else { l.a_min };
+    let (a0s, afs) = (s * pb.a0, s * pb.af);
+    if !(a0s < 0.0 || afs > 0.0) {
+        return None;
+    }
+    let hi = if afs > 0.0 { lim_a } else { 0.0 };
+    if afs <= 0.0 {
+        return Some(((pb.a0, hi), 0.0));
+    }
+    // The plateau ends where the velocity would leave its limit.
+    let (_, v1, _) = integrate(
+        0.0,
+        pb.v0,
+        pb.a0,
+        s * l.j_max,
+        (s * (lim_a - pb.a0) / l.j_max).max(0.0),
+    );
+    let v_lim = if s > 0.0 { l.v_max } else { l.v_min };
+    let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
+    Some(((pb.a0, hi), tp_end))
+}
+
 /// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
 /// candidates of the original).
+///
+/// The turning acceleration `a1` (no plateau) is scanned on a grid of [`TURN_SAMPLES`]
+/// intervals, which can miss two roots in one cell (rare; see the ignored test
+/// `every_checked_sign_change_of_the_turn_range_is_a_candidate`); the plateau time at the
+/// limit is split into monotone pieces in closed form ([`plateau_splits`]), so no root there
+/// is lost. Each root is tested against its closed-form residual before `check`.
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
     // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
@@ -719,21 +757,28 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         } else {
             Family::Head(s)
         };
-        // The last evaluation `((a1, tp), T)`: a root found by Brent is its last evaluated
-        // point, whose duration is then reused.
-        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN));
+        // The last evaluation `((a1, tp), T, D − Δp)`: a root found by Brent is its last
+        // evaluated point, whose duration and residual are then reused.
+        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN, Real::NAN));
         let eval = |a1: Real, tp: Real| {
             let (d, t, _, _) = pb.head(sf, a1, tp);
-            last.set(((a1, tp), t));
+            last.set(((a1, tp), t, d - pb.dp));
             d - pb.dp
         };
         let add = |out: &mut Step1, a1: Real, tp: Real, orig: &PositionProblem| {
-            let (key, t) = last.get();
-            let t = if key == (a1, tp) {
-                t
+            let (key, t, g) = last.get();
+            let (t, g) = if key == (a1, tp) {
+                (t, g)
             } else {
-                pb.head(sf, a1, tp).1
+                let (d, t, _, _) = pb.head(sf, a1, tp);
+                (t, d - pb.dp)
             };
+            // Closed-form end test first: `D` is the profile's end position up to rounding
+            // far below the tolerance, so a root that misses `Δp` by twice the tolerance (a
+            // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
+            if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
+                return;
+            }
             let c = Candidate {
                 family: fam,
                 vp: a1,
@@ -745,14 +790,9 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             }
         };
         let orig = if tail { pb.reversed() } else { *pb };
-        // The shape s, −s, s with turning accelerations a1, a2 is already in the peak family
-        // when the middle segment crosses zero; otherwise a1 lies on the far side of zero from
-        // the limit (needs s·a0 < 0) or a2 on the near side (needs s·af > 0).
-        let (a0s, afs) = (sf * pb.a0, sf * pb.af);
-        if !(a0s < 0.0 || afs > 0.0) {
+        let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
             continue;
-        }
-        let (lo, hi) = (pb.a0, if afs > 0.0 { lim_a } else { 0.0 });
+        };
         // D − Δp at `a1 = hi` without plateau, the start of the plateau range below.
         let mut at_hi: Option<Real> = None;
         if (hi - lo) * sf > 0.0 {
@@ -778,22 +818,17 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             at_hi = Some(ga);
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
-        let (_, v1, _) = integrate(
-            0.0,
-            pb.v0,
-            pb.a0,
-            sf * l.j_max,
-            (sf * (lim_a - pb.a0) / l.j_max).max(0.0),
-        );
-        let v_lim = if s > 0 { l.v_max } else { l.v_min };
-        let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
-        if afs > 0.0 && tp_end > 0.0 {
+        if tp_end > 0.0 {
             let g = |tp: Real| eval(lim_a, tp);
             let mut xa = 0.0;
             // With `afs > 0` the range above ended at `hi = lim_a`.
             let mut ga = at_hi.unwrap_or_else(|| g(xa));
-            for k in 1..=TURN_SAMPLES {
-                let xb = tp_end * (k as Real) / (TURN_SAMPLES as Real);
+            // Monotone sub-intervals of D(tp), see [`plateau_splits`]: only their ends are
+            // evaluated, and each with a sign change holds one root.
+            let mut sp = [0.0; 7];
+            let ns = plateau_splits(pb, sf, tp_end, &mut sp);
+            for i in 0..=ns {
+                let xb = if i < ns { sp[i] } else { tp_end };
                 let gb = g(xb);
                 if gb == 0.0 {
                     add(out, lim_a, xb, &orig);
@@ -806,6 +841,89 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             }
         }
     }
+}
+
+/// The points inside `(0, tp_end)` that split `D(tp) = head(s, lim_a, tp).0` into monotone
+/// pieces, ascending; returns the count (≤ 7).
+///
+/// Mirrored by `s` (so that the plateau is at `L = s·lim_a > 0`, the other limit `M > 0`,
+/// the target `(Vf, Af)`), the velocity at the plateau's end is `v1 = Vτ + L·tp` and D is the
+/// head's displacement plus that of the transition from `(v1, L)` to `(Vf, Af)`; with
+/// `X(v)` that transition's displacement, `dD/dtp = v1 + L·X'(v1)`. A start velocity change
+/// shifts the segments before the last one and re-times the last one (anchored at the end),
+/// so `X' = (T − t_last) − v_last/a_peak` (`v_last` the velocity where the last segment
+/// starts, `a_peak` the signed peak acceleration). Three smooth pieces:
+/// - the transition continues upward (`Vf − v1 ≥` the direct change): it extends the
+///   plateau, and D is constant;
+/// - it turns down without plateau, peak `−u`, `u² = (L² + Af²)/2 + J·(v1 − Vf)`: then
+///   `J·u·dD/dtp = u³ + 3L/2·u² + (J·Vf + L²/2 − Af²/2)·u + L·(J·Vf − Af²/2)`, a cubic in `u`
+///   (monotone in `tp`), split at its roots;
+/// - it turns down with a plateau at `−M`: `dD/dtp` is linear in `v1`, zero at
+///   `v1 = −L·(L + M)/(2J)`.
+///
+/// Extra points only cost an evaluation, so every candidate point is kept (the piece
+/// boundaries and all the roots, whichever piece they fall in).
+fn plateau_splits(pb: &PositionProblem, s: Real, tp_end: Real, out: &mut [Real; 7]) -> usize {
+    let l = &pb.lim;
+    let jm = l.j_max;
+    let (lim_a, other) = if s > 0.0 {
+        (l.a_max, l.a_min)
+    } else {
+        (l.a_min, l.a_max)
+    };
+    let (big_l, big_m) = (s * lim_a, -s * other);
+    let (vf, af) = (s * pb.vf, s * pb.af);
+    let (_, v_tau, _) = integrate(
+        0.0,
+        pb.v0,
+        pb.a0,
+        s * jm,
+        (s * (lim_a - pb.a0) / jm).max(0.0),
+    );
+    let v_tau = s * v_tau;
+    let tp_of = |v1: Real| (v1 - v_tau) / big_l;
+    let mut n = 0;
+    let mut push = |out: &mut [Real; 7], tp: Real| {
+        if tp > 0.0 && tp < tp_end && n < 7 {
+            out[n] = tp;
+            n += 1;
+        }
+    };
+    // Switch between continuing and turning, where D may jump (the transition does when the
+    // turn passes the target acceleration): one point on each side, so that a sign change
+    // across the jump is seen (and rejected by its residual) apart from any root beyond it.
+    let direct = (big_l + af) * 0.5 * (af - big_l).abs() / jm;
+    let t_sw = tp_of(vf - direct);
+    let gap = 1e-9 * t_sw.abs() + 1e-12;
+    push(out, t_sw - gap);
+    push(out, t_sw + gap);
+    // Onset of the plateau at −M when turning.
+    let h = 0.5 * (big_l * big_l + af * af);
+    let v_of_u = |u: Real| vf + (u * u - h) / jm;
+    push(out, tp_of(v_of_u(big_m)));
+    // Turning with a plateau: the zero of the linear slope.
+    push(out, tp_of(-big_l * (big_l + big_m) / (2.0 * jm)));
+    // Turning without plateau: the roots of the cubic in u on (0, M).
+    let c = [
+        big_l * (jm * vf - 0.5 * af * af),
+        jm * vf + 0.5 * (big_l * big_l - af * af),
+        1.5 * big_l,
+        1.0,
+    ];
+    let mut r = [0.0; 3];
+    let nr = cubic_roots_in(&c, 0.0, big_m, &mut r);
+    for &u in &r[..nr] {
+        push(out, tp_of(v_of_u(u)));
+    }
+    // Insertion sort (n ≤ 7).
+    for i in 1..n {
+        let mut k = i;
+        while k > 0 && out[k - 1] > out[k] {
+            out.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+    n
 }
 
 #[cfg(test)]
@@ -942,6 +1060,108 @@ mod tests {
             }
         }
         assert!(changes > 200, "{changes}");
+    }
+
+    /// For the head family of the problem and of its reverse (the tail family): the sign
+    /// changes of D − Δp on a dense grid of parameter range `range` (0: turning acceleration
+    /// without plateau, 1: plateau time at the limit), those whose root passes `check`, and
+    /// those of the latter without a candidate of that family in their grid cell (the first
+    /// few printed).
+    fn dense_turn_misses(range: usize) -> (usize, usize, usize) {
+        let mut r = crate::math::SplitMix(17);
+        let (mut changes, mut kept, mut missed) = (0, 0, 0);
+        for _ in 0..1500 {
+            let mut pb = random_problem(&mut r);
+            pb.dp *= 0.3;
+            let s = step1(&pb).expect("step 1");
+            for (tail, q) in [(false, pb), (true, pb.reversed())] {
+                for sg in [1i8, -1] {
+                    let sf = Real::from(sg);
+                    let fam = if tail {
+                        Family::Tail(sg)
+                    } else {
+                        Family::Head(sg)
+                    };
+                    let Some(((lo, hi), tp_end)) = turn_ranges(&q, sf) else {
+                        continue;
+                    };
+                    let m = 1000;
+                    {
+                        let (a, b) = if range == 0 { (lo, hi) } else { (0.0, tp_end) };
+                        if (range == 0 && (b - a) * sf <= 0.0) || (range == 1 && b <= 0.0) {
+                            continue;
+                        }
+                        let at = |x: Real| {
+                            if range == 0 { (x, 0.0) } else { (hi, x) }
+                        };
+                        let g = |x: Real| {
+                            let (a1, tp) = at(x);
+                            q.head(sf, a1, tp).0 - q.dp
+                        };
+                        let x_of = |i: usize| a + (b - a) * (i as Real) / (m as Real);
+                        let mut prev = g(a);
+                        for i in 1..=m {
+                            let gi = g(x_of(i));
+                            if gi != 0.0 && prev != 0.0 && (gi < 0.0) != (prev < 0.0) {
+                                changes += 1;
+                                let (xa, xb) = (x_of(i - 1), x_of(i));
+                                let x = brent(g, xa, xb, prev, gi);
+                                let (a1, tp) = at(x);
+                                let c = Candidate {
+                                    family: fam,
+                                    vp: a1,
+                                    tc: tp,
+                                    duration: q.head(sf, a1, tp).1,
+                                };
+                                if check(&pb, &c) {
+                                    kept += 1;
+                                    let (ca, cb) = (xa.min(xb), xa.max(xb));
+                                    let hit = s.candidates[..s.count].iter().any(|c| {
+                                        let (cx, cy) = if range == 0 {
+                                            (c.vp, c.tc)
+                                        } else {
+                                            (c.tc, c.vp - hi)
+                                        };
+                                        c.family == fam
+                                            && cy.abs() <= 1e-12
+                                            && cx >= ca - 1e-12 * (1.0 + ca.abs())
+                                            && cx <= cb + 1e-12 * (1.0 + cb.abs())
+                                    });
+                                    if !hit {
+                                        missed += 1;
+                                        if missed < 4 {
+                                            eprintln!(
+                                                "{pb:?} {fam:?} range {range}: root {x} missed"
+                                            );
+                                        }
+                                    }
+                                }
+                            }
+                            prev = gi;
+                        }
+                    }
+                }
+            }
+        }
+        (changes, kept, missed)
+    }
+
+    #[test]
+    fn every_checked_sign_change_of_the_plateau_range_is_a_candidate() {
+        // Exact isolation (monotone pieces from `plateau_splits`); on these problems the
+        // 4-point grids of both ranges missed 5 roots before.
+        let (changes, kept, missed) = dense_turn_misses(1);
+        assert!(changes > 100 && kept > 50, "{changes} {kept}");
+        assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
+    }
+
+    #[test]
+    #[ignore = "fails today: the 4-point grid of the turning-acceleration range misses a root \
+                (two roots in one grid cell); exact isolation of that range is pending"]
+    fn every_checked_sign_change_of_the_turn_range_is_a_candidate() {
+        let (changes, kept, missed) = dense_turn_misses(0);
+        assert!(changes > 100 && kept > 50, "{changes} {kept}");
+        assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
     }
 
     #[test]
