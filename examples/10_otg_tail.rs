@@ -181,36 +181,7 @@ fn row(name: &str, dofs: usize, calls: &[Call]) {
 
 /// `replay <input line>`: that input alone, 20 000 timed recomputations (for a profiler).
 fn replay<const N: usize>(v: &serde_json::Value) {
-    let arr = |key: &str| -> Option<[f64; N]> {
-        let a = v.get(key)?.as_array()?;
-        Some(std::array::from_fn(|i| {
-            a.get(i).and_then(serde_json::Value::as_f64).unwrap_or(0.0)
-        }))
-    };
-    let zero = [0.0; N];
-    let case = Case::<N> {
-        p0: arr("current_position").unwrap_or(zero),
-        v0: arr("current_velocity").unwrap_or(zero),
-        a0: arr("current_acceleration").unwrap_or(zero),
-        pf: arr("target_position").unwrap_or(zero),
-        vf: arr("target_velocity").unwrap_or(zero),
-        af: arr("target_acceleration").unwrap_or(zero),
-        vmax: arr("max_velocity").unwrap_or(zero),
-        amax: arr("max_acceleration").unwrap_or(zero),
-        jmax: arr("max_jerk").unwrap_or(zero),
-        vmin: arr("min_velocity"),
-        amin: arr("min_acceleration"),
-        minimum_duration: v
-            .get("minimum_duration")
-            .and_then(serde_json::Value::as_f64),
-        sync: match v.get("synchronization").and_then(serde_json::Value::as_str) {
-            Some("phase") => Sync::Phase,
-            Some("none") => Sync::None,
-            Some("time_if_necessary") => Sync::TimeIfNecessary,
-            _ => Sync::Time,
-        },
-        ..Case::default()
-    };
+    let case = Case::<N>::from_json(v);
     let mut bench = Bench::<N>::new();
     let calls: Vec<Call> = (0..20_000).map(|_| bench.time(&case)).collect();
     let o = stats(&calls.iter().map(|c| c.ours).collect::<Vec<_>>());

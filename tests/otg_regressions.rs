@@ -21,49 +21,10 @@
 mod common;
 
 use common::CYCLE;
-use common::case::{Case, Sync};
+use common::case::Case;
 use common::checker::{Generator, Sampled, check_trajectory};
 use common::ours::OurGenerator;
 use common::ruckig::{RuckigGenerator, profile_defect};
-
-fn array<const N: usize>(v: &serde_json::Value, key: &str) -> [f64; N] {
-    let a = v[key].as_array();
-    std::array::from_fn(|i| {
-        a.and_then(|a| a.get(i))
-            .and_then(serde_json::Value::as_f64)
-            .unwrap_or(0.0)
-    })
-}
-
-fn optional<const N: usize>(v: &serde_json::Value, key: &str) -> Option<[f64; N]> {
-    v.get(key).map(|_| array(v, key))
-}
-
-fn case<const N: usize>(v: &serde_json::Value) -> Case<N> {
-    Case {
-        vmin: optional(v, "min_velocity"),
-        amin: optional(v, "min_acceleration"),
-        minimum_duration: v
-            .get("minimum_duration")
-            .and_then(serde_json::Value::as_f64),
-        sync: match v.get("synchronization").and_then(serde_json::Value::as_str) {
-            Some("phase") => Sync::Phase,
-            Some("none") => Sync::None,
-            Some("time_if_necessary") => Sync::TimeIfNecessary,
-            _ => Sync::Time,
-        },
-        p0: array(v, "current_position"),
-        v0: array(v, "current_velocity"),
-        a0: array(v, "current_acceleration"),
-        pf: array(v, "target_position"),
-        vf: array(v, "target_velocity"),
-        af: array(v, "target_acceleration"),
-        vmax: array(v, "max_velocity"),
-        amax: array(v, "max_acceleration"),
-        jmax: array(v, "max_jerk"),
-        ..Case::default()
-    }
-}
 
 /// Checks one case; `Err` with the reason.
 fn check<const N: usize>(c: &Case<N>) -> Result<(), String> {
@@ -90,7 +51,7 @@ fn paper_scenario_fallback_inputs() {
     for line in text.lines() {
         let v: serde_json::Value = serde_json::from_str(line).expect("fixture line");
         n += 1;
-        if let Err(e) = check::<3>(&case(&v)) {
+        if let Err(e) = check::<3>(&Case::from_json(&v)) {
             panic!("{}: {e}\n    input: {line}", v["id"]);
         }
     }
@@ -102,7 +63,7 @@ fn paper_scenario_fallback_inputs() {
 #[test]
 fn brake_15893_above_v_max_dipping_below_v_min() {
     let v = serde_json::json!({"current_acceleration":[1.825619203190033,-9.57444545107107,0.4671647551177574],"current_position":[-0.6022054976093858,1.466245504183835,1.794052373061842],"current_velocity":[-0.020357886927245123,4.043946258752432,7.331782070291457],"max_acceleration":[2.330069378112899,12.996534670867543,5.369866710057244],"max_jerk":[2.937045604796108,6.831339815311242,91.71525085650713],"max_velocity":[0.4209769949150247,2.181447238540587,3.769363361923884],"target_acceleration":[0.0,0.0,0.0],"target_position":[-0.7358685662153217,-1.2852964951420827,6.3807497043818255],"target_velocity":[-0.30610708347457827,0.0,0.0]});
-    check::<3>(&case(&v)).unwrap();
+    check::<3>(&Case::from_json(&v)).unwrap();
 }
 
 /// Step 1 missed DOF 0's roots at vp ≈ −140 and 1310 (T ≈ 3.65 and 2.47 s); the synchronized
@@ -111,7 +72,7 @@ fn brake_15893_above_v_max_dipping_below_v_min() {
 #[test]
 fn high_19352_missed_blocked_interval() {
     let v = serde_json::json!({"current_acceleration":[1448.133821118949,0.0,0.0,0.0],"current_position":[-14462.409299274535,-5359.559223061458,714108.981645169,-829.4010738533673],"current_velocity":[3288.5555828509723,-1275.4923642671997,-76655.31929357625,0.0],"max_acceleration":[10378.40368971067,49175.28986116351,910559.8825500305,673.6979233163055],"max_jerk":[5189.201844855335,205163.5819992708,708250.631020092,5856.417253912555],"max_velocity":[10378.40368971067,6335.48951369293,585329.0229444245,1347.395846632611],"target_acceleration":[-3134.7343083502747,0.0,0.0,0.0],"target_position":[-9341.363759183818,8172.643695172783,-238125.45478983788,-854.7816106929075],"target_velocity":[468.8016398206237,0.0,0.0,-756.8649080188766]});
-    check::<4>(&case(&v)).unwrap();
+    check::<4>(&Case::from_json(&v)).unwrap();
 }
 
 /// tracking_paper episode 393, cycle 670 (2 000 000-cycle run): rsruckig's synchronized
@@ -121,19 +82,19 @@ fn high_19352_missed_blocked_interval() {
 #[test]
 fn tracking_paper_393_narrow_turn_range() {
     let v: serde_json::Value = serde_json::from_str(r#"{"control_interface":"position","current_acceleration":[-5.0,-2.438515523123886,3.104683456485658],"current_position":[0.23756262214680873,0.4373828073344787,-0.29878163993766804],"current_velocity":[0.6728151626634853,0.6072031364436183,-0.5406460040035825],"max_acceleration":[5.0,5.0,5.0],"max_jerk":[50.0,50.0,50.0],"max_velocity":[1.0,1.0,1.0],"synchronization":"time","target_acceleration":[0.0,0.0,0.0],"target_position":[0.2849139791218507,0.48361373747669856,-0.3418469747768223],"target_velocity":[4.926112685119462e-9,4.781607344851635e-10,3.7517752373636046e-11]}"#).expect("input");
-    check::<3>(&case(&v)).unwrap();
+    check::<3>(&Case::from_json(&v)).unwrap();
 }
 
 /// Calls `check::<N>` for a runtime DOF count.
 fn check_any(v: &serde_json::Value) -> Result<(), String> {
     match v["max_jerk"].as_array().map_or(0, Vec::len) {
-        1 => check::<1>(&case(v)),
-        2 => check::<2>(&case(v)),
-        3 => check::<3>(&case(v)),
-        4 => check::<4>(&case(v)),
-        5 => check::<5>(&case(v)),
-        6 => check::<6>(&case(v)),
-        7 => check::<7>(&case(v)),
+        1 => check::<1>(&Case::from_json(v)),
+        2 => check::<2>(&Case::from_json(v)),
+        3 => check::<3>(&Case::from_json(v)),
+        4 => check::<4>(&Case::from_json(v)),
+        5 => check::<5>(&Case::from_json(v)),
+        6 => check::<6>(&Case::from_json(v)),
+        7 => check::<7>(&Case::from_json(v)),
         n => Err(format!("{n} DOFs")),
     }
 }

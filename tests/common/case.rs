@@ -115,4 +115,50 @@ impl<const N: usize> Case<N> {
         }
         v.to_string()
     }
+
+    /// The inverse of [`Case::json_line`]: a case from a CLI input line's JSON object (missing
+    /// arrays and entries are zeros, missing options their defaults).
+    pub fn from_json(v: &serde_json::Value) -> Self {
+        let optional = |key: &str| -> Option<[f64; N]> {
+            let a = v.get(key)?.as_array()?;
+            Some(std::array::from_fn(|i| {
+                a.get(i).and_then(serde_json::Value::as_f64).unwrap_or(0.0)
+            }))
+        };
+        let array = |key: &str| optional(key).unwrap_or([0.0; N]);
+        let text = |key: &str| v.get(key).and_then(serde_json::Value::as_str);
+        let mut enabled = [true; N];
+        if let Some(e) = v.get("enabled").and_then(serde_json::Value::as_array) {
+            for (i, x) in e.iter().take(N).enumerate() {
+                enabled[i] = x.as_bool().unwrap_or(true);
+            }
+        }
+        Self {
+            p0: array("current_position"),
+            v0: array("current_velocity"),
+            a0: array("current_acceleration"),
+            pf: array("target_position"),
+            vf: array("target_velocity"),
+            af: array("target_acceleration"),
+            vmax: array("max_velocity"),
+            amax: array("max_acceleration"),
+            jmax: array("max_jerk"),
+            vmin: optional("min_velocity"),
+            amin: optional("min_acceleration"),
+            enabled,
+            sync: match text("synchronization") {
+                Some("phase") => Sync::Phase,
+                Some("none") => Sync::None,
+                Some("time_if_necessary") => Sync::TimeIfNecessary,
+                _ => Sync::Time,
+            },
+            interface: match text("control_interface") {
+                Some("velocity") => Interface::Velocity,
+                _ => Interface::Position,
+            },
+            minimum_duration: v
+                .get("minimum_duration")
+                .and_then(serde_json::Value::as_f64),
+        }
+    }
 }
