@@ -35,29 +35,7 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         timeout: 30.0,
     };
     let run = realtime::run(&sc, &config).expect("real-time run");
-    let (late, resp) = (run.lateness(), run.response());
-    println!(
-        "real time: {} control cycles, {} robot ticks, {} control overruns (lateness µs mean \
-         {:.1} p99 {:.1} p99.9 {:.1} max {:.1}), response µs mean {:.1} p99 {:.1} max {:.1}, \
-         {} missed commands, {} late robot ticks, {} skipped states, {} measurements published, \
-         {} received, timed out: {}",
-        run.lateness_us.len(),
-        run.ticks,
-        run.overruns,
-        late.mean,
-        late.p99,
-        late.p999,
-        late.max,
-        resp.mean,
-        resp.p99,
-        resp.max,
-        run.missed_commands,
-        run.late_ticks,
-        run.skipped_states,
-        run.published,
-        run.received,
-        run.timed_out
-    );
+    println!("{run}");
     let mut last = None;
     for r in &run.reports {
         let v = r.control.command.verdict;

@@ -98,29 +98,7 @@ fn run_realtime(scenario: &Scenario, out: &Path) -> anyhow::Result<Vec<CycleRepo
         out.join("realtime.json"),
         serde_json::to_string_pretty(&json)?,
     )?;
-    println!(
-        "real time: {} control cycles for {} robot ticks; {} control overruns; lateness µs \
-         (τ ready − next tick) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; response µs \
-         (state sent → τ ready) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; {} missed \
-         commands, {} late robot ticks, {} skipped states; measurements {} published, {} received{}",
-        run.lateness_us.len(),
-        run.ticks,
-        run.overruns,
-        late.mean,
-        late.p99,
-        late.p999,
-        late.max,
-        resp.mean,
-        resp.p99,
-        resp.p999,
-        resp.max,
-        run.missed_commands,
-        run.late_ticks,
-        run.skipped_states,
-        run.published,
-        run.received,
-        if run.timed_out { " (timed out)" } else { "" }
-    );
+    println!("{run}");
     Ok(run.reports)
 }
 

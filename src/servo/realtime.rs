@@ -209,6 +209,38 @@ impl RealtimeRun {
     }
 }
 
+/// One line of the pacing figures (set-up / report time, not the control cycle).
+impl std::fmt::Display for RealtimeRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (late, resp) = (self.lateness(), self.response());
+        write!(
+            f,
+            "real time: {} control cycles for {} robot ticks; {} control overruns; lateness µs \
+             (τ ready − next tick) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; response µs \
+             (state sent → τ ready) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; {} missed \
+             commands, {} late robot ticks, {} skipped states; measurements {} published, {} \
+             received{}",
+            self.lateness_us.len(),
+            self.ticks,
+            self.overruns,
+            late.mean,
+            late.p99,
+            late.p999,
+            late.max,
+            resp.mean,
+            resp.p99,
+            resp.p999,
+            resp.max,
+            self.missed_commands,
+            self.late_ticks,
+            self.skipped_states,
+            self.published,
+            self.received,
+            if self.timed_out { " (timed out)" } else { "" }
+        )
+    }
+}
+
 /// What the control thread records per cycle (reserved at set-up; `Copy`).
 #[derive(Clone, Copy, Debug)]
 struct ControlRecord {
