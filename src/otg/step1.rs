@@ -123,6 +123,23 @@ impl PositionProblem {
         (p1 + tr.displacement, tau + tp + tr.duration, tau, tr)
     }
 
+    /// `dD/da1` of [`Self::head`] without plateau (`tp = 0`), inside a smooth piece.
+    ///
+    /// `D = p1(a1) + X(v1(a1), a1)` with `X` the inner transition's displacement, so
+    /// `dD/da1 = s·v1/J + X_v·s·a1/J + X_a`. The partials of `X` follow from the sensitivities
+    /// of its end state: lengthening segment `k` (end state `(v_k, a_k)`, remaining time
+    /// `R_k`) by `δ` moves the end by `δ·(v_k + a_k·R_k + j_k·R_k²/2, a_k + j_k·R_k, j_k)`, a
+    /// start change `(δv, δa)` by `(T·δv + T²/2·δa, δv + T·δa, δa)`; the durations re-time so
+    /// that the end velocity and acceleration stay (and, with a plateau, so that the first
+    /// segment still ends at the limit).
+    pub fn head_slope(&self, s: Real, a1: Real) -> Real {
+        let jm = self.lim.j_max;
+        let (_, _, tau, tr) = self.head(s, a1, 0.0);
+        let (_, v1, _) = integrate(0.0, self.v0, self.a0, s * jm, tau);
+        let (xv, xa) = transition_partials(&tr, v1, a1);
+        s * v1 / jm + xv * s * a1 / jm + xa
+    }
+
     /// [`Family::Alternating`] with jerk `jm` (signed) and duration `t`: the sums
     /// `t1 + t3` and `t2 + t4` fixed by the duration and the acceleration change.
     #[inline]
@@ -252,6 +269,44 @@ impl PositionProblem {
         }
         n
     }
+}
+
+/// `(∂X/∂v, ∂X/∂a)` of a transition's displacement `X` with respect to its start state
+/// `(v, a)` (see [`PositionProblem::head_slope`]).
+fn transition_partials(tr: &Transition, v: Real, a: Real) -> (Real, Real) {
+    let t = tr.t;
+    let j = tr.j;
+    let total = t[0] + t[1] + t[2];
+    // End state and remaining time after each segment.
+    let (mut vk, mut ak) = (v, a);
+    let mut sens = [(0.0, 0.0, 0.0); 3];
+    let mut rem = total;
+    for k in 0..3 {
+        vk += ak * t[k] + 0.5 * j[k] * t[k] * t[k];
+        ak += j[k] * t[k];
+        rem -= t[k];
+        let r = rem.max(0.0);
+        sens[k] = (vk + ak * r + 0.5 * j[k] * r * r, ak + j[k] * r, j[k]);
+    }
+    let start = [(total, 1.0, 0.0), (0.5 * total * total, total, 1.0)];
+    let mut out = [0.0; 2];
+    for (i, &(ps, vs, as_)) in start.iter().enumerate() {
+        let (d0, d1, d2);
+        if t[1] > 0.0 {
+            // The first segment ends at the limit: `a + j0·t0` fixed.
+            d0 = -as_ / j[0];
+            d2 = -(as_ + j[0] * d0) / j[2];
+            d1 = -(vs + sens[0].1 * d0 + sens[2].1 * d2) / sens[1].1;
+        } else {
+            // No plateau: `t0`, `t2` re-time to keep the end velocity and acceleration.
+            let det = sens[0].1 * j[2] - sens[2].1 * j[0];
+            d0 = (-vs * j[2] + sens[2].1 * as_) / det;
+            d2 = (-sens[0].1 * as_ + j[0] * vs) / det;
+            d1 = 0.0;
+        }
+        out[i] = ps + sens[0].0 * d0 + sens[1].0 * d1 + sens[2].0 * d2;
+    }
+    (out[0], out[1])
 }
 
 /// The slope of one half's displacement on a smooth piece of `D(vp)`.
@@ -676,8 +731,9 @@ const SNAP_POSITION: Real = 1e-8;
 const SNAP_VELOCITY: Real = 1e-8;
 const SNAP_ACCELERATION: Real = 1e-10;
 
-/// Grid points of the turning-acceleration range of the head / tail families (the plateau
-/// range is split exactly, see [`plateau_splits`]).
+/// Grid cells of the turning-acceleration range of the head / tail families (further split
+/// by [`turn_splits`] and at turning points; the plateau range is split exactly, see
+/// [`plateau_splits`]).
 const TURN_SAMPLES: usize = 4;
 
 /// Whether the candidate, built from rest at 0, ends at the target within the limits.
@@ -740,11 +796,15 @@ fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
 /// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
 /// candidates of the original).
 ///
-/// The turning acceleration `a1` (no plateau) is scanned on a grid of [`TURN_SAMPLES`]
-/// intervals, which can miss two roots in one cell (rare; see the ignored test
-/// `every_checked_sign_change_of_the_turn_range_is_a_candidate`); the plateau time at the
-/// limit is split into monotone pieces in closed form ([`plateau_splits`]), so no root there
-/// is lost. Each root is tested against its closed-form residual before `check`.
+/// The turning acceleration `a1` (no plateau) is cut into cells by [`turn_splits`] (a grid of
+/// [`TURN_SAMPLES`] cells plus both sides of the continue/turn switch, where `D` jumps); a
+/// cell whose end slopes ([`PositionProblem::head_slope`]) differ in sign is split again at
+/// the turning point of `D` (Brent on the slope). This is not a proof of monotony: a cell
+/// with two turning points and the same end slopes can still hide two roots (none seen on
+/// the dense test `every_checked_sign_change_of_the_turn_range_is_a_candidate`). The
+/// plateau time at the limit is split into monotone pieces in closed form
+/// ([`plateau_splits`]), so no root there is lost. Each root is tested against its
+/// closed-form residual before `check`.
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
     // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
@@ -797,23 +857,38 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
         let mut at_hi: Option<Real> = None;
         if (hi - lo) * sf > 0.0 {
             let g = |a1: Real| eval(a1, 0.0);
-            let mut xa = lo;
-            let mut ga = *at_a0.get_or_insert_with(|| g(xa));
-            for k in 1..=TURN_SAMPLES {
-                let xb = if k == TURN_SAMPLES {
-                    hi
-                } else {
-                    lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real)
-                };
-                let gb = g(xb);
+            let slope = |a1: Real| pb.head_slope(sf, a1);
+            // One sub-interval `(xa, xb]`: a root where the sign changes.
+            let piece = |out: &mut Step1, xa: Real, ga: Real, xb: Real, gb: Real| {
                 if gb == 0.0 {
                     add(out, xb, 0.0, &orig);
                 } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
                     let x = brent(g, xa, xb, ga, gb);
                     add(out, x, 0.0, &orig);
                 }
+            };
+            let mut sp = [0.0; TURN_SAMPLES + 7];
+            let ns = turn_splits(pb, sf, lo, hi, &mut sp);
+            let mut xa = lo;
+            let mut ga = *at_a0.get_or_insert_with(|| g(xa));
+            let mut da = slope(xa);
+            for k in 0..=ns {
+                let xb = if k == ns { hi } else { sp[k] };
+                let gb = g(xb);
+                let db = slope(xb);
+                if da != 0.0 && db != 0.0 && (da < 0.0) != (db < 0.0) {
+                    // A turning point of D inside the cell: split there, so that two
+                    // roots on either side of it are both seen.
+                    let xm = brent(slope, xa, xb, da, db);
+                    let gm = g(xm);
+                    piece(out, xa, ga, xm, gm);
+                    piece(out, xm, gm, xb, gb);
+                } else {
+                    piece(out, xa, ga, xb, gb);
+                }
                 xa = xb;
                 ga = gb;
+                da = db;
             }
             at_hi = Some(ga);
         }
@@ -841,6 +916,53 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             }
         }
     }
+}
+
+/// The points strictly between `lo` and `hi` (ordered from `lo`) that split the turning range
+/// of the head family of sign `s` into cells: the grid of [`TURN_SAMPLES`] cells, and a point
+/// on each side of every switch of the inner transition between continuing and turning
+/// (where `D` jumps). Returns the count (≤ `TURN_SAMPLES + 3`).
+///
+/// With `v1 = v0 + s·(a1² − a0²)/(2J)` the switch is where `vf − v1` equals the direct change
+/// `(a1 + af)·|af − a1|/(2J)`; on the branch `σ = sign(af − a1)` that reads
+/// `(s − σ)·a1² = 2J·(vf − v0) + s·a0² − σ·af²` (no switch when `σ = s`).
+fn turn_splits(pb: &PositionProblem, s: Real, lo: Real, hi: Real, out: &mut [Real]) -> usize {
+    let jm = pb.lim.j_max;
+    let (a_lo, a_hi) = (lo.min(hi), lo.max(hi));
+    let mut n = 0;
+    let mut push = |out: &mut [Real], x: Real| {
+        if x > a_lo && x < a_hi && n < out.len() {
+            out[n] = x;
+            n += 1;
+        }
+    };
+    for k in 1..TURN_SAMPLES {
+        push(out, lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real));
+    }
+    let sigma = -s;
+    let rhs =
+        (2.0 * jm * (pb.vf - pb.v0) + s * pb.a0 * pb.a0 - sigma * pb.af * pb.af) / (s - sigma);
+    if rhs >= 0.0 {
+        let r = rhs.sqrt();
+        for x in [r, -r] {
+            // The branch holds: `sign(af − x) = σ`.
+            if (pb.af - x) * sigma >= 0.0 {
+                let gap = 1e-9 * x.abs() + 1e-12;
+                push(out, x - gap);
+                push(out, x + gap);
+            }
+        }
+    }
+    // Insertion sort, in the direction from `lo` to `hi`.
+    let dir = if hi >= lo { 1.0 } else { -1.0 };
+    for i in 1..n {
+        let mut k = i;
+        while k > 0 && (out[k - 1] - out[k]) * dir > 0.0 {
+            out.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+    n
 }
 
 /// The points inside `(0, tp_end)` that split `D(tp) = head(s, lim_a, tp).0` into monotone
@@ -1147,6 +1269,42 @@ mod tests {
     }
 
     #[test]
+    fn head_slope_is_the_derivative_of_the_displacement() {
+        // Against central differences inside the turning range; points within `h` of a
+        // kink of the inner transition (its case switches) may disagree, a few at most.
+        let mut r = crate::math::SplitMix(23);
+        let (mut checked, mut bad) = (0, 0);
+        for _ in 0..3000 {
+            let pb = random_problem(&mut r);
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                if (hi - lo) * sg <= 0.0 {
+                    continue;
+                }
+                let h = 1e-6 * (hi - lo).abs();
+                for f in [0.13, 0.37, 0.61, 0.89] {
+                    let x = lo + f * (hi - lo);
+                    let d_of = |a1: Real| pb.head(sg, a1, 0.0).0;
+                    let fd = (d_of(x + h) - d_of(x - h)) / (2.0 * h);
+                    let d = pb.head_slope(sg, x);
+                    let tol = 1e-5 * (1.0 + d.abs()) + 1e-13 * (1.0 + d_of(x).abs()) / h;
+                    checked += 1;
+                    if (fd - d).abs() > tol {
+                        bad += 1;
+                        if bad < 4 {
+                            eprintln!("{pb:?} s {sg} at {x}: finite difference {fd}, slope {d}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 4000, "{checked}");
+        assert!(bad * 1000 <= checked, "{bad} of {checked} disagree");
+    }
+
+    #[test]
     fn every_checked_sign_change_of_the_plateau_range_is_a_candidate() {
         // Exact isolation (monotone pieces from `plateau_splits`); on these problems the
         // 4-point grids of both ranges missed 5 roots before.
@@ -1156,8 +1314,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "fails today: the 4-point grid of the turning-acceleration range misses a root \
-                (two roots in one grid cell); exact isolation of that range is pending"]
     fn every_checked_sign_change_of_the_turn_range_is_a_candidate() {
         let (changes, kept, missed) = dense_turn_misses(0);
         assert!(changes > 100 && kept > 50, "{changes} {kept}");
