@@ -736,6 +736,9 @@ const SNAP_ACCELERATION: Real = 1e-10;
 /// [`plateau_splits`]).
 const TURN_SAMPLES: usize = 4;
 
+/// Slopes `|dD/da1|` at or below this [s²] count as zero when looking for turning points.
+const SLOPE_FLOOR: Real = 1e-12;
+
 /// Whether the candidate, built from rest at 0, ends at the target within the limits.
 pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
     let (seg, n) = pb.segments(c);
@@ -876,7 +879,9 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
                 let xb = if k == ns { hi } else { sp[k] };
                 let gb = g(xb);
                 let db = slope(xb);
-                if da != 0.0 && db != 0.0 && (da < 0.0) != (db < 0.0) {
+                // Slopes within rounding of zero (D constant while the inner transition
+                // continues) are no turning point.
+                if da.abs() > SLOPE_FLOOR && db.abs() > SLOPE_FLOOR && (da < 0.0) != (db < 0.0) {
                     // A turning point of D inside the cell: split there, so that two
                     // roots on either side of it are both seen.
                     let xm = brent(slope, xa, xb, da, db);
