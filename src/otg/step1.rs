@@ -739,15 +739,22 @@ const TURN_SAMPLES: usize = 4;
 /// Slopes `|dD/da1|` at or below this [s²] count as zero when looking for turning points.
 const SLOPE_FLOOR: Real = 1e-12;
 
-/// Whether the candidate, built from rest at 0, ends at the target within the limits.
+/// Whether the candidate, built from rest at 0, ends at the target within the limits. As in
+/// the calculator's validation, leading segments that start with the velocity still outside
+/// its limits (a brake that could not bring it back inside) count as part of the brake (wide
+/// case 542029 of the 10 M run: every head / tail profile of such a DOF was rejected).
 pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
     let (seg, n) = pb.segments(c);
     let mut p = Profile::start(0.0, pb.v0, pb.a0);
     for &(j, t) in &seg[..n] {
         p.push(j, t);
     }
-    let (pe, ve, ae) = p.end();
     let l = &pb.lim;
+    while p.brake_count < p.count && (p.v[p.brake_count] > l.v_max || p.v[p.brake_count] < l.v_min)
+    {
+        p.brake_count += 1;
+    }
+    let (pe, ve, ae) = p.end();
     let (tv, ta) = end_tolerances(l, p.duration());
     (pe - pb.dp).abs() < pb.p_tol
         && (ve - pb.vf).abs() < tv

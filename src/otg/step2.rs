@@ -8,10 +8,10 @@
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 
 use super::calculator::CalculationWork;
-use super::profile::{Profile, integrate};
+use super::profile::integrate;
 use super::roots::brent;
 use super::roots::golden_min;
-use super::step1::{Candidate, Family, PositionProblem, Step1, check, end_tolerances};
+use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -19,33 +19,6 @@ const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
 
 /// Largest number of grid points.
 const MAX_POINTS: usize = 8 + 7 * 3 + super::step1::MAX_CANDIDATES;
-
-/// [`check`], also for a start velocity still outside its limits after the brake (a brake that
-/// cannot avoid an overshoot with the given jerk stops there): the leading segments until the
-/// velocity is back inside belong to the brake, as in the calculator's validation (wide case
-/// 542029 of the 10 M run: every head / tail profile of such a DOF was rejected, and the
-/// synchronized duration was 4 % longer than rsruckig's).
-fn feasible(pb: &PositionProblem, c: &Candidate) -> bool {
-    let l = &pb.lim;
-    if pb.v0 <= l.v_max && pb.v0 >= l.v_min {
-        return check(pb, c);
-    }
-    let (seg, n) = pb.segments(c);
-    let mut p = Profile::start(0.0, pb.v0, pb.a0);
-    for &(j, t) in &seg[..n] {
-        p.push(j, t);
-    }
-    while p.brake_count < p.count && (p.v[p.brake_count] > l.v_max || p.v[p.brake_count] < l.v_min)
-    {
-        p.brake_count += 1;
-    }
-    let (pe, ve, ae) = p.end();
-    let (tv, ta) = end_tolerances(l, p.duration());
-    (pe - pb.dp).abs() < pb.p_tol
-        && (ve - pb.vf).abs() < tv
-        && (ae - pb.af).abs() < ta
-        && p.within_limits(l.v_min, l.v_max, l.a_min, l.a_max)
-}
 
 /// A profile of duration `t` (without brake) for one DOF; `None` when none was found.
 pub(crate) fn step2(
@@ -71,7 +44,7 @@ pub(crate) fn step2(
             duration: t,
             ..best_c
         };
-        if feasible(pb, &c) {
+        if check(pb, &c) {
             return Some(c);
         }
     }
@@ -106,7 +79,7 @@ pub(crate) fn step2(
                 tc,
                 duration: tt + tc,
             };
-            if feasible(pb, &c) {
+            if check(pb, &c) {
                 return Some(c);
             }
         }
@@ -246,7 +219,7 @@ pub(crate) fn missed_root(pb: &PositionProblem, after: Real) -> Option<Candidate
             tc: 0.0,
             duration: tt,
         };
-        if feasible(pb, &c) {
+        if check(pb, &c) {
             best = Some(c);
         }
     };
@@ -374,7 +347,7 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                         tc: t2,
                         duration: t,
                     };
-                    if feasible(pb, &c) {
+                    if check(pb, &c) {
                         return Some(c);
                     }
                 }
@@ -553,7 +526,7 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
                             tc: tp,
                             duration: t,
                         };
-                        if feasible(pb, &c) {
+                        if check(pb, &c) {
                             return Some(c);
                         }
                     }
