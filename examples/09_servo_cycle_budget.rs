@@ -47,6 +47,8 @@ fn main() -> anyhow::Result<()> {
     );
     let mut mismatches = 0;
     let mut peer_errors = 0;
+    // The OTG input of the slowest OTG cycle (a CLI input line, for `10_otg_tail replay`).
+    let mut slowest: (f64, serde_json::Value) = (f64::NEG_INFINITY, serde_json::Value::Null);
     let limits = &sc.supervisor.limits.axes;
     let rot = &sc.orientation.limits;
     let mut input = InputParameter::<6>::new(None);
@@ -105,6 +107,23 @@ fn main() -> anyhow::Result<()> {
             let t0 = Instant::now();
             let r = ruckig.update(&input, &mut ruckig_out);
             peer.push(t0.elapsed().as_secs_f64() * 1e6);
+            if out.times.otg_us > slowest.0 {
+                let a = |x: &DataArrayOrVec<f64, 6>| x.iter().copied().collect::<Vec<f64>>();
+                slowest = (
+                    out.times.otg_us,
+                    serde_json::json!({
+                        "current_position": a(&input.current_position),
+                        "current_velocity": a(&input.current_velocity),
+                        "current_acceleration": a(&input.current_acceleration),
+                        "target_position": a(&input.target_position),
+                        "target_velocity": a(&input.target_velocity),
+                        "max_velocity": a(&input.max_velocity),
+                        "max_acceleration": a(&input.max_acceleration),
+                        "max_jerk": a(&input.max_jerk),
+                        "synchronization": "time",
+                    }),
+                );
+            }
             if r.is_err() {
                 peer_errors += 1;
             }
@@ -159,6 +178,10 @@ fn main() -> anyhow::Result<()> {
         a.p99 / b.p99,
         a.p999 / b.p999,
         a.max / b.max
+    );
+    println!(
+        "slowest OTG cycle ({:.1} µs; replay it alone with `10_otg_tail replay '<line>'`):\n{}",
+        slowest.0, slowest.1
     );
     Ok(())
 }
