@@ -107,6 +107,10 @@ fn one<const N: usize>(family: Family, index: u64, tally: &mut Tally) {
     let _ = family.dofs(&mut rng);
     let case: Case<N> = family.draw(&mut rng);
     tally.cases += 1;
+    if only_case() == Some(index) {
+        // A re-run case prints its input line (for `otg-servo otg`, examples/10 and fixtures).
+        println!("{} case {index} input: {}", family.name(), case.json_line());
+    }
     let label = |msg: String| {
         format!(
             "{} case {index} ({N} DOF): {msg}\n    input: {}",

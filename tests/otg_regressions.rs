@@ -14,7 +14,8 @@
 //!   unsynchronized snapped DOF drifted out of the final tolerance before the others arrived;
 //!   three high-limit cases where rsruckig's shorter profile exceeds the jerk limit (an
 //!   invalid profile is no duration bound; the families now skip the comparison there); and
-//!   three tail profiles turning next to the edge of the feasible turning accelerations.
+//!   three tail profiles turning next to the edge of the feasible turning accelerations; and a
+//!   head profile whose two roots shared one cell of the turning-acceleration grid.
 //! - brake case 15893 and high-limits case 19352 of the 400 000-case families run, and
 //!   tracking_paper episode 393 of a 2 000 000-cycle run.
 

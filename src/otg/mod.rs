@@ -85,6 +85,7 @@
 // Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
 #![allow(clippy::needless_range_loop)]
 
+mod blocked;
 mod brake;
 mod calculator;
 pub mod cartesian;

@@ -695,33 +695,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     }
     s.best = best;
 
-    // Blocked intervals: only with a moving or accelerating target.
-    if pb.vf != 0.0 || pb.af != 0.0 {
-        let mut d = [0.0; MAX_CANDIDATES];
-        let mut m = 0;
-        for k in 0..s.count {
-            d[m] = s.candidates[k].duration;
-            m += 1;
-        }
-        let d = &mut d[..m];
-        d.sort_unstable_by(|x, y| x.total_cmp(y));
-        let mut u = [0.0; MAX_CANDIDATES];
-        let mut nu = 0;
-        for &x in d.iter() {
-            if nu == 0 || x - u[nu - 1] > 1e-12 * (1.0 + x) {
-                u[nu] = x;
-                nu += 1;
-            }
-        }
-        if nu >= 3 {
-            s.blocked[0] = (u[1], u[2]);
-            s.blocked_count = 1;
-        }
-        if nu >= 5 {
-            s.blocked[1] = (u[3], u[4]);
-            s.blocked_count = 2;
-        }
-    }
+    super::blocked::blocked_intervals(pb, &mut s);
     Some(s)
 }
 
