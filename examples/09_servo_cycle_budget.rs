@@ -11,6 +11,11 @@
 //! limits B, time synchronisation). Ours includes the coordinate conversion to the
 //! `CartesianReference` (left Jacobian of SO(3)); rsruckig's figure is its `update` alone.
 //!
+//! Wall-clock times include whatever the OS did meanwhile (on a shared machine without real-time
+//! priority, preemption). The control part is therefore also measured in the thread's CPU time
+//! (`CLOCK_THREAD_CPUTIME_ID`, read around the same call, each read a system call of ~0.3 µs);
+//! a cycle whose wall time exceeds its CPU time by more than 50 µs counts as *preempted*.
+//!
 //! `cargo run --profile test-opt --example 09_servo_cycle_budget [-- SCENARIO [REPEATS]]`
 
 use std::time::Instant;
@@ -21,6 +26,18 @@ use otg_servo::servo::{CycleStats, Scenario, ServoController, Simulation, tool_p
 use rsruckig::prelude::{
     DataArrayOrVec, InputParameter, OutputParameter, Ruckig, Synchronization, ThrowErrorHandler,
 };
+
+/// The calling thread's CPU time [µs].
+fn thread_cpu_us() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant Linux supports.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as f64 * 1e6 + ts.tv_nsec as f64 * 1e-3
+}
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -37,6 +54,7 @@ fn main() -> anyhow::Result<()> {
     let tool = sc.model.frame_id(&sc.osc.tool_frame)?;
     let start = tool_pose(&sc.model, tool, &q0)?;
     let n = cycles.len() * repeats;
+    let mut cpu = Vec::with_capacity(n);
     let (mut sup, mut otg, mut model, mut qp, mut all, mut peer) = (
         Vec::with_capacity(n),
         Vec::with_capacity(n),
@@ -88,7 +106,9 @@ fn main() -> anyhow::Result<()> {
             input.current_position = DataArrayOrVec::Stack(prev.new_position);
             input.current_velocity = DataArrayOrVec::Stack(prev.new_velocity);
             input.current_acceleration = DataArrayOrVec::Stack(prev.new_acceleration);
+            let c0 = thread_cpu_us();
             let out = controller.cycle(c.time, c.measurement.as_ref(), &joint);
+            cpu.push(thread_cpu_us() - c0);
             if out.tau != c.tau {
                 mismatches += 1;
             }
@@ -143,6 +163,7 @@ fn main() -> anyhow::Result<()> {
         ("model update (osc)", &model),
         ("QP: assembly + solve (osc)", &qp),
         ("control part (sum)", &all),
+        ("control part, thread CPU time", &cpu),
     ] {
         let s = CycleStats::of(v);
         println!(
@@ -154,6 +175,15 @@ fn main() -> anyhow::Result<()> {
             s.mean / 10.0
         );
     }
+    let preempted: Vec<usize> = (0..all.len()).filter(|&i| all[i] - cpu[i] > 50.0).collect();
+    let worst = preempted
+        .iter()
+        .map(|&i| all[i] - cpu[i])
+        .fold(0.0, f64::max);
+    println!(
+        "preempted cycles (wall − CPU > 50 µs): {} of {n}, largest difference {worst:.1} µs",
+        preempted.len()
+    );
     // Attribution of the tail: the slowest 0.1 % of cycles of the whole control part, and the
     // share of each stage in them.
     let mut order: Vec<usize> = (0..all.len()).collect();

@@ -174,6 +174,22 @@ impl CartesianOtg {
     ///
     /// Hot path: does not allocate, lock, log or format.
     pub fn update(&mut self, command: &TargetCommand) -> (CartesianReference, OtgStatus) {
+        self.update_periods(command, 1)
+    }
+
+    /// As [`CartesianOtg::update`], but for a cycle that answers `periods` ≥ 1 robot periods
+    /// (a controller that fell behind and skipped `periods − 1` robot states): the OTG moves
+    /// `periods` cycles along its trajectory towards the target, so the reference keeps the
+    /// robot's clock instead of lagging it. Exactly `periods` calls of [`CartesianOtg::update`]
+    /// with the same command; only the first can recompute. The status is the first
+    /// fallback or invalid-input status met, else the last one. `periods = 0` counts as 1.
+    ///
+    /// Hot path: does not allocate, lock, log or format.
+    pub fn update_periods(
+        &mut self,
+        command: &TargetCommand,
+        periods: u32,
+    ) -> (CartesianReference, OtgStatus) {
         for k in 0..3 {
             self.input.target_position[k] = command.position[k];
             self.input.target_velocity[k] = command.velocity[k];
@@ -187,10 +203,16 @@ impl CartesianOtg {
                 self.input.target_position[k + 3] = theta[k];
             }
         }
-        let status = self.otg.update(&self.input, &mut self.output);
-        self.time += self.config.cycle_time;
-        if !matches!(status, OtgStatus::InvalidInput(_)) {
-            self.output.pass_to_input(&mut self.input);
+        let mut status = OtgStatus::Working;
+        for _ in 0..periods.max(1) {
+            let s = self.otg.update(&self.input, &mut self.output);
+            self.time += self.config.cycle_time;
+            if !matches!(s, OtgStatus::InvalidInput(_)) {
+                self.output.pass_to_input(&mut self.input);
+            }
+            if !matches!(status, OtgStatus::Fallback(_) | OtgStatus::InvalidInput(_)) {
+                status = s;
+            }
         }
         (self.reference(), status)
     }
@@ -314,5 +336,49 @@ mod tests {
             otg.position_state(),
             MotionState::at_rest(pose.translation.vector)
         );
+    }
+
+    #[test]
+    fn a_cycle_of_several_periods_is_that_many_cycles() {
+        let config = CartesianOtgConfig {
+            cycle_time: 1e-3,
+            position_limits: limits(),
+            orientation_limits: [AxisLimits {
+                max_velocity: 0.5,
+                max_acceleration: 4.0,
+                max_jerk: 40.0,
+            }; 3],
+            reference_orientation: UnitQuaternion::identity(),
+        };
+        let pose = Isometry3::translation(0.1, -0.2, 0.3);
+        let command = |x: Real| TargetCommand {
+            time: 0.0,
+            position: Vector3::new(x, 0.1, 0.4),
+            velocity: Vector3::new(0.05, 0.0, -0.02),
+            acceleration: Vector3::zeros(),
+            orientation: Some(UnitQuaternion::from_euler_angles(0.1, 0.0, -0.2)),
+            verdict: crate::target::Verdict::Tracking,
+            adaptation: crate::target::Adaptation::Unchanged,
+        };
+        let mut one = CartesianOtg::new(config, 0.0, &pose);
+        let mut many = one.clone();
+        // A retarget every call, with 1, 3 and 2 periods per call.
+        for (i, periods) in [1u32, 3, 2, 3].into_iter().enumerate() {
+            let c = command(0.3 + 0.01 * i as Real);
+            let (mut r1, mut s1) = one.update(&c);
+            for _ in 1..periods {
+                (r1, s1) = one.update(&c);
+            }
+            let (r, s) = many.update_periods(&c, periods);
+            assert_eq!(s, s1);
+            assert_eq!(r.pose, r1.pose);
+            assert_eq!(r.angular_velocity, r1.angular_velocity);
+            assert_eq!(r.linear_velocity, r1.linear_velocity);
+            assert_eq!(r.linear_acceleration, r1.linear_acceleration);
+            assert_eq!(r.time, r1.time);
+            assert_eq!(many.output().new_position, one.output().new_position);
+        }
+        // It moved: 9 cycles towards the target.
+        assert!((many.position_state().position - pose.translation.vector).norm() > 1e-6);
     }
 }

@@ -235,11 +235,22 @@ impl ServoController {
         now: Real,
         latest: Option<&TargetMeasurement>,
     ) -> (TargetCommand, OtgStatus, CartesianReference, Instant) {
+        self.plan_periods(now, latest, 1)
+    }
+
+    /// As [`ServoController::plan`] for a cycle that answers `periods` robot periods (the
+    /// OTG moves that many cycles, see [`CartesianOtg::update_periods`]).
+    fn plan_periods(
+        &mut self,
+        now: Real,
+        latest: Option<&TargetMeasurement>,
+        periods: u32,
+    ) -> (TargetCommand, OtgStatus, CartesianReference, Instant) {
         let state = self.motion_state();
         let mut command = self.supervisor.update(now, latest, &state);
         let t1 = Instant::now();
         command.orientation = Some(self.orientation_target(&command));
-        let (mut reference, otg_status) = self.otg.update(&command);
+        let (mut reference, otg_status) = self.otg.update_periods(&command, periods);
         reference.time = now;
         (command, otg_status, reference, t1)
     }
@@ -293,8 +304,24 @@ impl ServoController {
         latest: Option<&TargetMeasurement>,
         joint: &JointState,
     ) -> ControlOutput {
+        self.cycle_periods(now, latest, joint, 1)
+    }
+
+    /// As [`ServoController::cycle`], for a control cycle that answers `periods` ≥ 1 robot
+    /// periods: a real-time controller that fell behind and skipped `periods − 1` robot states
+    /// moves its OTG by all of them ([`CartesianOtg::update_periods`]), so the reference keeps
+    /// the robot's clock. `periods = 1` is [`ServoController::cycle`].
+    ///
+    /// Hot path: as [`ServoController::cycle`].
+    pub fn cycle_periods(
+        &mut self,
+        now: Real,
+        latest: Option<&TargetMeasurement>,
+        joint: &JointState,
+        periods: u32,
+    ) -> ControlOutput {
         let t0 = Instant::now();
-        let (command, otg_status, reference, t1) = self.plan(now, latest);
+        let (command, otg_status, reference, t1) = self.plan_periods(now, latest, periods);
         let t2 = Instant::now();
         let (osc_status, tm) = self.control_stages(&reference, joint);
         let t3 = Instant::now();

@@ -437,6 +437,7 @@ fn control_loop<H: CycleHook>(
     let mut latest: Option<TargetMeasurement> = None;
     let mut received_after = 0usize;
     let mut k = 0u64;
+    let mut last_answered: Option<u64> = None;
     while out.records.len() < capacity && !stop.load(Ordering::Acquire) {
         // Done?
         let clock = epoch.elapsed().as_secs_f64();
@@ -465,6 +466,10 @@ fn control_loop<H: CycleHook>(
             out.timed_out = true;
             break;
         };
+        // The OTG moves by every robot period since the last answered state (the skipped
+        // ones too), so the reference keeps the robot's clock.
+        let periods = last_answered.map_or(1, |l: u64| packet.seq - l);
+        last_answered = Some(packet.seq);
         out.skipped += packet.seq - k;
         k = packet.seq;
         let deadline = at(epoch, period, k + 1);
@@ -489,7 +494,12 @@ fn control_loop<H: CycleHook>(
             let vision_us = tv.elapsed().as_secs_f64() * 1e6;
             joint.q.copy_from(&packet.joint.q);
             joint.v.copy_from(&packet.joint.v);
-            let control = controller.cycle(clock, latest.as_ref(), &joint);
+            let control = controller.cycle_periods(
+                clock,
+                latest.as_ref(),
+                &joint,
+                u32::try_from(periods).unwrap_or(u32::MAX),
+            );
             links.command.publish(Some(TorqueCommand {
                 seq: k,
                 tau: control.tau,

@@ -157,7 +157,9 @@ pub struct Summary {
     /// Angle between the tool orientation and the orientation target at the end of the run
     /// [mrad].
     pub final_orientation_error_mrad: Real,
-    /// Max over cycles and axes of |ΔA| / (J_max·T) of the OTG output.
+    /// Max over cycles and axes of |ΔA| / (J_max·T·n) of the OTG output, n the robot periods
+    /// between two reports (1 in simulated time; more where a real-time controller skipped
+    /// states and its OTG moved by all of them).
     pub max_jerk_ratio: Real,
     /// Max over cycles and axes of |V| / V_max of the OTG output.
     pub max_velocity_ratio: Real,
@@ -296,7 +298,12 @@ impl Summary {
         let mut prev_rot_a: Option<Vector3<Real>> = None;
         let mut tracking_since: Option<Real> = None;
         let mut prev_verdict = None;
+        let mut prev_cycle: Option<u64> = None;
         for r in reports {
+            // The OTG moved by every robot period since the previous report (more than one
+            // when a real-time controller skipped states): the jerk bound scales with them.
+            let periods = prev_cycle.map_or(1, |p| r.cycle.saturating_sub(p).max(1)) as Real;
+            prev_cycle = Some(r.cycle);
             let c = &r.control;
             let e = r.tracking_error();
             sq += e * e;
@@ -309,7 +316,7 @@ impl Summary {
                 if let Some(pa) = prev_rot_a {
                     s.max_orientation_jerk_ratio = s
                         .max_orientation_jerk_ratio
-                        .max((ddth[k] - pa[k]).abs() / (rot[k].max_jerk * t));
+                        .max((ddth[k] - pa[k]).abs() / (rot[k].max_jerk * t * periods));
                 }
                 s.max_orientation_velocity_ratio = s
                     .max_orientation_velocity_ratio
@@ -336,7 +343,7 @@ impl Summary {
                 if let Some(pa) = prev_a {
                     s.max_jerk_ratio = s
                         .max_jerk_ratio
-                        .max((a[k] - pa[k]).abs() / (axes[k].max_jerk * t));
+                        .max((a[k] - pa[k]).abs() / (axes[k].max_jerk * t * periods));
                 }
                 s.max_velocity_ratio = s.max_velocity_ratio.max(v[k].abs() / axes[k].max_velocity);
                 s.max_acceleration_ratio = s
