@@ -375,6 +375,7 @@ impl Simulation {
         // Vision.
         let tv = Instant::now();
         let stalled = self.scene.fault_active(t, |k| k == FaultKind::Stall);
+        #[cfg_attr(not(feature = "vision"), allow(unused_mut))]
         let mut event = VisionEvent::None;
         #[cfg(feature = "vision")]
         {
