@@ -140,7 +140,8 @@ pub struct Summary {
     pub scenario: String,
     /// Cycles run.
     pub cycles: usize,
-    /// Simulated duration [s].
+    /// Duration covered [s]: the robot periods up to the last report (cycles × T in simulated
+    /// time; more in real time when the controller skipped states).
     pub duration_s: Real,
     /// RMS of tool position vs OTG reference [mm].
     pub tracking_rms_mm: Real,
@@ -256,7 +257,7 @@ impl Summary {
         let mut s = Summary {
             scenario: scenario.name.clone(),
             cycles: reports.len(),
-            duration_s: reports.len() as Real * t,
+            duration_s: reports.last().map_or(0.0, |r| (r.cycle + 1) as Real * t),
             tracking_rms_mm: 0.0,
             tracking_max_mm: 0.0,
             ball_rms_mm: 0.0,
