@@ -16,12 +16,17 @@
 //! (`CLOCK_THREAD_CPUTIME_ID`, read around the same call, each read a system call of ~0.3 µs);
 //! a cycle whose wall time exceeds its CPU time by more than 50 µs counts as *preempted*.
 //!
+//! The measuring thread asks for `SCHED_FIFO` priority 80 first, as a real 1 kHz controller
+//! runs (`OTG_SERVO_RT_PRIORITY=<1..99>` sets another, `0` keeps normal scheduling); it prints
+//! whether the OS granted it (it needs root or `CAP_SYS_NICE`).
+//!
 //! `cargo run --profile test-opt --example 09_servo_cycle_budget [-- SCENARIO [REPEATS]]`
 
 use std::time::Instant;
 
 use otg_servo::osc::JointState;
 use otg_servo::otg::cartesian::orientation_coordinates;
+use otg_servo::servo::realtime::set_realtime_priority;
 use otg_servo::servo::{CycleStats, Scenario, ServoController, Simulation, tool_pose};
 use rsruckig::prelude::{
     DataArrayOrVec, InputParameter, OutputParameter, Ruckig, Synchronization, ThrowErrorHandler,
@@ -46,6 +51,7 @@ fn main() -> anyhow::Result<()> {
         |s| s.as_str(),
     );
     let repeats: usize = args.get(2).map_or(Ok(4), |s| s.parse())?;
+    let priority: i32 = std::env::var("OTG_SERVO_RT_PRIORITY").map_or(Ok(80), |s| s.parse())?;
     let sc = Scenario::load(path)?;
     eprintln!("recording {} ({} cycles)...", sc.name, sc.cycles());
     let mut sim = Simulation::new(&sc)?;
@@ -92,6 +98,14 @@ fn main() -> anyhow::Result<()> {
         }
     }));
     input.synchronization = Synchronization::Time;
+    let scheduling = if priority == 0 {
+        "normal scheduling (OTG_SERVO_RT_PRIORITY=0)".to_string()
+    } else {
+        match set_realtime_priority(priority) {
+            Ok(()) => format!("SCHED_FIFO {priority}"),
+            Err(e) => format!("normal scheduling (SCHED_FIFO {priority} refused: {e})"),
+        }
+    };
     for _ in 0..repeats {
         let mut controller = ServoController::new(&sc, &start, &q0)?;
         let mut joint = JointState::at_rest(&q0);
@@ -150,7 +164,7 @@ fn main() -> anyhow::Result<()> {
         }
     }
     println!(
-        "{n} cycles of `{}` ({repeats} replays), replay mismatches: {mismatches}",
+        "{n} cycles of `{}` ({repeats} replays, {scheduling}), replay mismatches: {mismatches}",
         sc.name
     );
     println!(

@@ -96,6 +96,7 @@ fn the_real_time_control_thread_does_not_allocate() {
         duration: sc.duration,
         measurements_after: None,
         timeout: 30.0,
+        priority: None,
     };
     let hook = CountingHook {
         counts: Vec::with_capacity(40_000),

@@ -33,9 +33,16 @@ fn a_stalled_vision_thread_triggers_the_watchdog() {
         duration: sc.duration,
         measurements_after: Some((STALL.1, 20)),
         timeout: 30.0,
+        // As a real controller runs; where the OS refuses, the run says so and goes on.
+        priority: Some(50),
     };
     let run = realtime::run(&sc, &config).expect("real-time run");
     println!("{run}");
+    match &run.priority {
+        Some(Ok(p)) => assert_eq!(*p, 50),
+        Some(Err(why)) => assert!(!why.is_empty()),
+        None => panic!("the priority asked for is not reported"),
+    }
     let mut last = None;
     for r in &run.reports {
         let v = r.control.command.verdict;

@@ -29,6 +29,10 @@ pub struct Args {
     /// figures and writes them to `DIR/realtime.json`.
     #[arg(long)]
     pub realtime: bool,
+    /// With `--realtime`: run the control and robot threads under `SCHED_FIFO` with this
+    /// priority (1–99; needs root or CAP_SYS_NICE, else the run says so and goes on).
+    #[arg(long, requires = "realtime")]
+    pub rt_priority: Option<i32>,
 }
 
 /// Runs the subcommand.
@@ -41,7 +45,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let reports = if args.realtime {
-        run_realtime(&scenario, &args.out)?
+        run_realtime(&scenario, &args.out, args.rt_priority)?
     } else {
         let mut sim = Simulation::new(&scenario)?;
         let bar = ProgressBar::new(sim.cycles() as u64);
@@ -73,12 +77,20 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 
 /// The real-time run of `scenario`: its reports; the pacing figures printed and written to
 /// `out/realtime.json`.
-fn run_realtime(scenario: &Scenario, out: &Path) -> anyhow::Result<Vec<CycleReport>> {
+fn run_realtime(
+    scenario: &Scenario,
+    out: &Path,
+    priority: Option<i32>,
+) -> anyhow::Result<Vec<CycleReport>> {
     eprintln!(
         "scenario {}: {} s in real time (controller, robot and vision threads)...",
         scenario.name, scenario.duration
     );
-    let run = realtime::run(scenario, &RealtimeConfig::of(scenario))?;
+    let config = RealtimeConfig {
+        priority,
+        ..RealtimeConfig::of(scenario)
+    };
+    let run = realtime::run(scenario, &config)?;
     let (late, resp) = (run.lateness(), run.response());
     let stats = |s: &otg_servo::servo::CycleStats| serde_json::json!({"mean": s.mean, "p99": s.p99, "p999": s.p999, "max": s.max});
     let json = serde_json::json!({
@@ -93,6 +105,11 @@ fn run_realtime(scenario: &Scenario, out: &Path) -> anyhow::Result<Vec<CycleRepo
         "measurements_published": run.published,
         "measurements_received": run.received,
         "timed_out": run.timed_out,
+        "sched_fifo": match &run.priority {
+            None => serde_json::Value::Null,
+            Some(Ok(p)) => serde_json::json!(p),
+            Some(Err(e)) => serde_json::json!(format!("refused: {e}")),
+        },
     });
     std::fs::write(
         out.join("realtime.json"),

@@ -114,6 +114,11 @@ pub struct RealtimeConfig {
     /// Wall-clock limit of the run [s]: it stops then whatever the conditions above
     /// ([`RealtimeRun::timed_out`] says so). Also sizes the records reserved at set-up.
     pub timeout: Real,
+    /// `SCHED_FIFO` priority (1–99) for the control and robot threads, as a real 1 kHz
+    /// controller runs, and 10 less (at least 1) for the vision thread; `None`: normal
+    /// scheduling. Needs `CAP_SYS_NICE` (or root); where the
+    /// OS refuses, the run goes on at normal priority and [`RealtimeRun::priority`] says why.
+    pub priority: Option<i32>,
 }
 
 impl RealtimeConfig {
@@ -124,6 +129,7 @@ impl RealtimeConfig {
             duration: scenario.duration,
             measurements_after: None,
             timeout: 2.0 * scenario.duration + 5.0,
+            priority: None,
         }
     }
 
@@ -146,8 +152,47 @@ impl RealtimeConfig {
         {
             return bad("measurements_after", t, "a finite time [s]");
         }
+        if let Some(p) = self.priority
+            && !(1..=99).contains(&p)
+        {
+            return bad("priority", p as Real, "a SCHED_FIFO priority in 1..=99");
+        }
         Ok(())
     }
+}
+
+/// Puts the calling thread under `SCHED_FIFO` with `priority` (1–99): it then runs whenever it
+/// is ready, before every normally scheduled thread (the kernel's real-time throttling still
+/// leaves others 5 % by default). Needs `CAP_SYS_NICE` (or root); Linux only.
+pub fn set_realtime_priority(priority: i32) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        let param = libc::sched_param {
+            sched_priority: priority,
+        };
+        // SAFETY: `param` is a valid sched_param; pthread_self() is the calling thread.
+        let rc =
+            unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+        if rc == 0 {
+            Ok(())
+        } else {
+            Err(std::io::Error::from_raw_os_error(rc))
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = priority;
+        Err(std::io::Error::new(
+            std::io::ErrorKind::Unsupported,
+            "SCHED_FIFO is only set on Linux",
+        ))
+    }
+}
+
+/// The vision thread's `SCHED_FIFO` priority when the loop's threads run at `p`: 10 below
+/// (at least 1).
+fn vision_priority(p: i32) -> i32 {
+    (p - 10).max(1)
 }
 
 /// Called around the work of every control cycle in the control thread (e.g. to count its heap
@@ -195,6 +240,9 @@ pub struct RealtimeRun {
     pub received: usize,
     /// The run hit [`RealtimeConfig::timeout`] before its conditions were met.
     pub timed_out: bool,
+    /// [`RealtimeConfig::priority`]: `None` not asked for; `Some(Ok(p))` the control and robot
+    /// threads ran under `SCHED_FIFO` `p` (the vision thread 10 below); `Some(Err(why))` the OS refused (the run went on at normal priority).
+    pub priority: Option<Result<i32, String>>,
 }
 
 impl RealtimeRun {
@@ -219,7 +267,7 @@ impl std::fmt::Display for RealtimeRun {
              (τ ready − next tick) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; response µs \
              (state sent → τ ready) mean {:.1} / p99 {:.1} / p99.9 {:.1} / max {:.1}; {} missed \
              commands, {} late robot ticks, {} skipped states; measurements {} published, {} \
-             received{}",
+             received{}{}",
             self.lateness_us.len(),
             self.ticks,
             self.overruns,
@@ -236,7 +284,12 @@ impl std::fmt::Display for RealtimeRun {
             self.skipped_states,
             self.published,
             self.received,
-            if self.timed_out { " (timed out)" } else { "" }
+            if self.timed_out { " (timed out)" } else { "" },
+            match &self.priority {
+                None => String::new(),
+                Some(Ok(p)) => format!("; SCHED_FIFO {p}"),
+                Some(Err(e)) => format!("; SCHED_FIFO refused ({e}), normal priority"),
+            }
         )
     }
 }
@@ -333,16 +386,26 @@ pub fn run_with<H: CycleHook>(
                 let plant = &mut plant;
                 let scene = &scene;
                 move || {
-                    robot_loop(
+                    let priority = config.priority.map(set_realtime_priority);
+                    let out = robot_loop(
                         plant, scene, period, capacity, epoch, stop, state_tx, command_rx, scene_tx,
-                    )
+                    );
+                    (out, priority)
                 }
             });
         let vision = std::thread::Builder::new()
             .name("otg-servo-vision".into())
             .spawn_scoped(s, {
                 let faults = &scenario.faults;
-                move || vision_loop(vision, faults, epoch, stop, published, meas_tx, scene_rx)
+                move || {
+                    // Below the loop's threads, above every normally scheduled one (a camera
+                    // thread that the build next door starves looks like a stalled camera).
+                    let priority = config
+                        .priority
+                        .map(|p| set_realtime_priority(vision_priority(p)));
+                    vision_loop(vision, faults, epoch, stop, published, meas_tx, scene_rx);
+                    priority
+                }
             });
         let control = std::thread::Builder::new()
             .name("otg-servo-control".into())
@@ -355,9 +418,11 @@ pub fn run_with<H: CycleHook>(
                         command: command_tx,
                         measurements: meas_rx,
                     };
-                    control_loop(
+                    let priority = config.priority.map(set_realtime_priority);
+                    let out = control_loop(
                         controller, hook, links, config, period, capacity, epoch, q0, stop,
-                    )
+                    );
+                    (out, priority)
                 }
             });
         // Whatever happens to the control thread, the others must stop.
@@ -381,11 +446,22 @@ pub fn run_with<H: CycleHook>(
         value: what.into(),
         expected: "threads that can be spawned and do not panic",
     };
-    let control = control.map_err(fail)?;
-    let robot = robot.map_err(fail)?;
-    vision_ok.map_err(fail)?;
+    let (control, control_priority) = control.map_err(fail)?;
+    let (robot, robot_priority) = robot.map_err(fail)?;
+    let vision_priority = vision_ok.map_err(fail)?;
     let published = published.load(Ordering::Acquire);
-    let run = merge(&model, tool, control, robot, published);
+    let mut run = merge(&model, tool, control, robot, published);
+    run.priority = config.priority.map(|p| {
+        match control_priority
+            .into_iter()
+            .chain(robot_priority)
+            .chain(vision_priority)
+            .find_map(Result::err)
+        {
+            Some(e) => Err(e.to_string()),
+            None => Ok(p),
+        }
+    });
     Ok((run, hook))
 }
 
@@ -736,5 +812,35 @@ fn merge(
         published,
         received: control.received,
         timed_out: control.timed_out,
+        priority: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_priority_outside_sched_fifo_range_is_rejected_by_name() {
+        let mut config = RealtimeConfig {
+            duration: 1.0,
+            measurements_after: None,
+            timeout: 2.0,
+            priority: Some(0),
+        };
+        match config.validate() {
+            Err(ServoError::Field { field, .. }) => assert_eq!(field, "realtime.priority"),
+            other => panic!("expected a field error, got {other:?}"),
+        }
+        config.priority = Some(100);
+        assert!(config.validate().is_err());
+        config.priority = Some(99);
+        assert!(config.validate().is_ok());
+    }
+
+    #[test]
+    fn the_os_refuses_an_invalid_sched_fifo_priority() {
+        // 1–99 is Linux's SCHED_FIFO range; 1000 is refused whatever the privileges.
+        assert!(set_realtime_priority(1000).is_err());
     }
 }
