@@ -73,3 +73,30 @@ fn update_does_not_allocate() {
         }
     }
 }
+
+#[test]
+fn dyn_otg_update_does_not_allocate_once_its_output_is_sized() {
+    use otg_servo::otg::{DynOtg, DynOtgInput, DynOtgOutput};
+    let mut otg = DynOtg::new(7, 0.001).expect("7 DOFs");
+    let mut input = DynOtgInput::new(7);
+    input.target_position = vec![1.0, 0.5, -0.5, 0.2, -1.0, 0.8, 0.0];
+    input.current_velocity = vec![0.1, 0.0, -0.2, 0.0, 0.3, 0.0, 0.0];
+    let mut out = DynOtgOutput::default();
+    // The first call sizes the output's vectors.
+    assert_eq!(otg.update(&input, &mut out), OtgStatus::Working);
+    out.pass_to_input(&mut input);
+    let mut recomputed = 0;
+    let n = allocations(|| {
+        for cycle in 0..300 {
+            if cycle % 2 == 0 {
+                input.target_position[0] += 1e-4;
+            }
+            let s = otg.update(&input, &mut out);
+            assert!(matches!(s, OtgStatus::Working | OtgStatus::Finished));
+            recomputed += usize::from(out.new_calculation);
+            out.pass_to_input(&mut input);
+        }
+    });
+    assert_eq!(n, 0, "DynOtg::update allocated");
+    assert_eq!(recomputed, 150);
+}

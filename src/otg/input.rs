@@ -118,6 +118,8 @@ pub enum InputField {
     MinAcceleration,
     /// `minimum_duration`
     MinimumDuration,
+    /// `enabled`
+    Enabled,
 }
 
 impl InputField {
@@ -136,6 +138,7 @@ impl InputField {
             Self::MinVelocity => "min_velocity",
             Self::MinAcceleration => "min_acceleration",
             Self::MinimumDuration => "minimum_duration",
+            Self::Enabled => "enabled",
         }
     }
 }
@@ -156,6 +159,9 @@ pub enum InputErrorReason {
     /// The target acceleration cannot be reached at the target velocity without leaving the
     /// velocity limits (just before the target, `v - a|a|/(2 j)` lies outside them).
     TargetUnreachable,
+    /// [`DynOtg`](super::DynOtg) only: the array has `dof` entries (the error's `dof`), not
+    /// the OTG's DOF count (the error's `value`).
+    WrongLength,
 }
 
 impl InputErrorReason {
@@ -169,6 +175,7 @@ impl InputErrorReason {
             Self::TargetUnreachable => {
                 "cannot be reached at the target velocity within the velocity limits"
             }
+            Self::WrongLength => "has the wrong number of entries",
         }
     }
 }
@@ -188,6 +195,15 @@ pub struct InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.reason == InputErrorReason::WrongLength {
+            return write!(
+                f,
+                "invalid input: {} has {} entries, expected {} (one per DOF)",
+                self.field.name(),
+                self.dof,
+                self.value
+            );
+        }
         write!(
             f,
             "invalid input: {}[{}] = {} {}",

@@ -37,6 +37,8 @@
 //! - `calculator`: synchronization (time, phase, time-if-necessary, none, minimum duration),
 //!   checks and the fallback ([`FallbackKind`]).
 //! - [`Trajectory`]: per-DOF profiles, sampling, extrema, switching times.
+//! - [`DynOtg`]: the same generator for a DOF count chosen at run time (1–16), vector input
+//!   and output, lengths checked by name; an `Otg<N>` inside, so its results are bit-identical.
 //!
 //! ## Fallback
 //! If step 2 finds no profile of the synchronized duration for a DOF, that DOF follows its own
@@ -89,6 +91,7 @@ mod blocked;
 mod brake;
 mod calculator;
 pub mod cartesian;
+mod dynamic;
 mod input;
 #[allow(clippy::module_inception)]
 mod otg;
@@ -102,6 +105,7 @@ mod transition;
 mod velocity;
 
 pub use calculator::{CalculationWork, FallbackKind};
+pub use dynamic::{DofCountError, DynOtg, DynOtgInput, DynOtgOutput, MAX_DYN_DOFS};
 pub use input::{
     ControlInterface, InputError, InputErrorReason, InputField, OtgInput, Synchronization,
 };
