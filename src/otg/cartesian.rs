@@ -287,6 +287,19 @@ mod tests {
         }
     }
 
+    fn config() -> CartesianOtgConfig {
+        CartesianOtgConfig {
+            cycle_time: 1e-3,
+            position_limits: limits(),
+            orientation_limits: [AxisLimits {
+                max_velocity: 0.5,
+                max_acceleration: 4.0,
+                max_jerk: 40.0,
+            }; 3],
+            reference_orientation: UnitQuaternion::identity(),
+        }
+    }
+
     #[test]
     fn position_input_takes_the_limits_and_the_state_per_axis() {
         let state = MotionState {
@@ -312,16 +325,7 @@ mod tests {
 
     #[test]
     fn the_cartesian_otg_uses_the_same_position_limits() {
-        let config = CartesianOtgConfig {
-            cycle_time: 1e-3,
-            position_limits: limits(),
-            orientation_limits: [AxisLimits {
-                max_velocity: 0.5,
-                max_acceleration: 4.0,
-                max_jerk: 40.0,
-            }; 3],
-            reference_orientation: UnitQuaternion::identity(),
-        };
+        let config = config();
         let pose = Isometry3::translation(0.1, -0.2, 0.3);
         let otg = CartesianOtg::new(config, 0.0, &pose);
         let p = position_input(&limits(), &MotionState::at_rest(pose.translation.vector));
@@ -340,16 +344,7 @@ mod tests {
 
     #[test]
     fn a_cycle_of_several_periods_is_that_many_cycles() {
-        let config = CartesianOtgConfig {
-            cycle_time: 1e-3,
-            position_limits: limits(),
-            orientation_limits: [AxisLimits {
-                max_velocity: 0.5,
-                max_acceleration: 4.0,
-                max_jerk: 40.0,
-            }; 3],
-            reference_orientation: UnitQuaternion::identity(),
-        };
+        let config = config();
         let pose = Isometry3::translation(0.1, -0.2, 0.3);
         let command = |x: Real| TargetCommand {
             time: 0.0,

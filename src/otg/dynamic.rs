@@ -165,24 +165,16 @@ pub struct DynOtgOutput {
 impl DynOtgOutput {
     /// Copies the new state into the current state of `input` (the OTG's state feedback).
     pub fn pass_to_input(&self, input: &mut DynOtgInput) {
-        let copy = |dst: &mut Vec<Real>, src: &[Real]| {
-            dst.clear();
-            dst.extend_from_slice(src);
-        };
-        copy(&mut input.current_position, &self.new_position);
-        copy(&mut input.current_velocity, &self.new_velocity);
-        copy(&mut input.current_acceleration, &self.new_acceleration);
+        refill(&mut input.current_position, &self.new_position);
+        refill(&mut input.current_velocity, &self.new_velocity);
+        refill(&mut input.current_acceleration, &self.new_acceleration);
     }
 
     fn set<const N: usize>(&mut self, o: &OtgOutput<N>) {
-        let copy = |dst: &mut Vec<Real>, src: &[Real]| {
-            dst.clear();
-            dst.extend_from_slice(src);
-        };
-        copy(&mut self.new_position, &o.new_position);
-        copy(&mut self.new_velocity, &o.new_velocity);
-        copy(&mut self.new_acceleration, &o.new_acceleration);
-        copy(
+        refill(&mut self.new_position, &o.new_position);
+        refill(&mut self.new_velocity, &o.new_velocity);
+        refill(&mut self.new_acceleration, &o.new_acceleration);
+        refill(
             &mut self.independent_min_durations,
             &o.independent_min_durations(),
         );
@@ -191,6 +183,12 @@ impl DynOtgOutput {
         self.new_calculation = o.new_calculation;
         self.calculation_duration_us = o.calculation_duration_us;
     }
+}
+
+/// `dst` := `src`, reusing `dst`'s storage (no allocation once its capacity suffices).
+fn refill(dst: &mut Vec<Real>, src: &[Real]) {
+    dst.clear();
+    dst.extend_from_slice(src);
 }
 
 /// The generator, input and output of one DOF count.
