@@ -5,7 +5,7 @@ use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
 use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
-use super::step2::{missed_root, step2};
+use super::step2::{self, missed_root, step2};
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
 use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
@@ -30,6 +30,9 @@ pub struct CalculationWork {
     pub durations_tried: u32,
     /// Step-2 solves (a profile of a prescribed duration), all DOFs.
     pub step2: u32,
+    /// Step-2 solves ended by the closed-form infeasibility bound (`step2_bound`), before
+    /// any search.
+    pub step2_infeasible: u32,
     /// Step-2 solves that needed the sampled search of the peak family.
     pub step2_grid: u32,
     /// Step-2 solves that needed the head / tail search.
@@ -185,6 +188,16 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
     best.is_finite().then_some(best)
 }
 
+/// Whether DOF `d` surely has no profile of duration `t` (with brake): the closed-form bound
+/// of [`step2::shown_infeasible`], never for its own minimal duration.
+fn shown_infeasible(d: &DofPlan, t: Real) -> bool {
+    let own = t - d.t_min <= 1e-12 * (1.0 + t);
+    match (&d.problem, &d.s1) {
+        (Some(pb), Some(s1)) if !own => step2::shown_infeasible(pb, s1, t - d.brake),
+        _ => false,
+    }
+}
+
 /// Whether a synchronized profile really lasts `t` (its own time-optimal one always does).
 fn lasts(p: &Profile, t: Real, own: bool) -> bool {
     own || (p.duration() - t).abs() <= 1e-10 * t.max(1.0)
@@ -320,15 +333,23 @@ pub(crate) fn calculate<const N: usize>(
     let mut first = 0;
     for _ in 0..MAX_TRIES * N + 1 {
         work.durations_tried += 1;
-        let mut failed = None;
-        for k in 0..N {
-            let i = (first + k) % N;
-            if inp.enabled[i]
-                && plans[i].sync
-                && !build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i])
-            {
-                failed = Some(i);
-                break;
+        // First the closed-form proof for every DOF (a few quadratics each), then the builds:
+        // a duration inside a blocked interval costs no search and no build of the others.
+        let mut failed = (0..N)
+            .map(|k| (first + k) % N)
+            .find(|&i| inp.enabled[i] && plans[i].sync && shown_infeasible(&plans[i], t_sync));
+        if failed.is_some() {
+            work.step2_infeasible += 1;
+        } else {
+            for k in 0..N {
+                let i = (first + k) % N;
+                if inp.enabled[i]
+                    && plans[i].sync
+                    && !build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i])
+                {
+                    failed = Some(i);
+                    break;
+                }
             }
         }
         let Some(i) = failed else {

@@ -97,6 +97,7 @@ mod reference;
 mod roots;
 mod step1;
 mod step2;
+mod step2_bound;
 mod trajectory;
 mod transition;
 mod velocity;

@@ -12,6 +12,7 @@ use super::profile::integrate;
 use super::roots::brent;
 use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
+use super::step2_bound::infeasible;
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -28,13 +29,8 @@ pub(crate) fn step2(
     work: &mut CalculationWork,
 ) -> Option<Candidate> {
     work.step2 += 1;
-    // A step-1 candidate of exactly this duration (the time-optimal one, or the right end of a
-    // blocked interval).
-    for k in 0..s1.count {
-        let c = s1.candidates[k];
-        if (c.duration - t).abs() <= 1e-12 * (1.0 + t) {
-            return Some(c);
-        }
+    if let Some(c) = step1_answer(s1, t) {
+        return Some(c);
     }
     // Near-degenerate: the snapped profile, held until `t`, if still within the tolerances.
     let best_c = s1.candidates[s1.best];
@@ -47,6 +43,11 @@ pub(crate) fn step2(
         if check(pb, &c) {
             return Some(c);
         }
+        // Held profiles end within the tolerances only: the bound below assumes exact ends.
+    } else if infeasible(pb, t) {
+        // No profile of this duration can exist (closed-form bound, no search).
+        work.step2_infeasible += 1;
+        return None;
     }
     let dp = pb.dp;
     let f = |x: Real| {
@@ -183,6 +184,25 @@ pub(crate) fn step2(
         work.step2_alternating += 1;
         alternating_step2(pb, t)
     })
+}
+
+/// A step-1 candidate of exactly duration `t` (the time-optimal one, or the right end of a
+/// blocked interval).
+fn step1_answer(s1: &Step1, t: Real) -> Option<Candidate> {
+    s1.candidates[..s1.count]
+        .iter()
+        .find(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))
+        .copied()
+}
+
+/// Whether [`step2`] surely finds no profile of duration `t` (without brake), shown before any
+/// search by the closed-form bound of [`infeasible`]: never for a duration of a step-1
+/// candidate, nor for a snapped (near-degenerate) DOF, whose held profiles end within the
+/// tolerances only.
+pub(crate) fn shown_infeasible(pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
+    s1.candidates[s1.best].family != Family::Snap
+        && step1_answer(s1, t).is_none()
+        && infeasible(pb, t)
 }
 
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
