@@ -333,6 +333,7 @@ pub(crate) fn calculate<const N: usize>(
     let mut first = 0;
     for _ in 0..MAX_TRIES * N + 1 {
         work.durations_tried += 1;
+        let proven_before = work.step2_infeasible;
         // First the closed-form proof for every DOF (a few quadratics each), then the builds:
         // a duration inside a blocked interval costs no search and no build of the others.
         let mut failed = (0..N)
@@ -356,17 +357,19 @@ pub(crate) fn calculate<const N: usize>(
             synced = true;
             break;
         };
+        let proven = work.step2_infeasible > proven_before;
         first = i;
         // No profile of this duration: it may lie in a blocked interval of DOF i that step 1
-        // missed; the missed interval's end is then a candidate too.
+        // missed; the missed interval's end is then a candidate too. Not searched when the
+        // closed-form bound shows the gap up to the DOF's next step-1 duration blocked.
         let d = &mut plans[i];
-        if let Some(pb) = &d.problem {
+        if let (Some(pb), Some(s1)) = (&d.problem, &d.s1) {
             let t = t_sync - d.brake;
             let answered = match (d.missed_after, &d.missed) {
                 (Some(_), None) => true,
                 (Some(_), Some(c)) => c.duration > t + 1e-12 * (1.0 + t),
                 (None, _) => false,
-            };
+            } || (proven && step2::gap_shown_blocked(pb, s1, t));
             if !answered {
                 work.missed_root += 1;
                 d.missed = missed_root(pb, t);

@@ -43,12 +43,9 @@ pub(crate) fn step2(
         if check(pb, &c) {
             return Some(c);
         }
-        // Held profiles end within the tolerances only: the bound below assumes exact ends.
-    } else if infeasible(pb, t) {
-        // No profile of this duration can exist (closed-form bound, no search).
-        work.step2_infeasible += 1;
-        return None;
     }
+    // The synchronization loop has already tried the closed-form bound ([`shown_infeasible`])
+    // on this duration: what follows is the search.
     let dp = pb.dp;
     let f = |x: Real| {
         let (d, tt) = pb.eval(x);
@@ -203,6 +200,32 @@ pub(crate) fn shown_infeasible(pb: &PositionProblem, s1: &Step1, t: Real) -> boo
     s1.candidates[s1.best].family != Family::Snap
         && step1_answer(s1, t).is_none()
         && infeasible(pb, t)
+}
+
+/// Points of the gap in [`gap_shown_blocked`].
+const GAP_SAMPLES: usize = 8;
+
+/// Whether the closed-form bound shows the whole gap between a failed duration `t` and the
+/// DOF's next step-1 duration (candidate or blocked-interval end) blocked, at `GAP_SAMPLES − 1`
+/// evenly spaced durations inside it: then that next duration is where the blocked interval
+/// around `t` ends, and [`missed_root`] (which looks for an end step 1 missed) is not needed.
+/// `false` when there is no next duration or any point is not shown.
+pub(crate) fn gap_shown_blocked(pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
+    let eps = 1e-12 * (1.0 + t);
+    let mut next = Real::INFINITY;
+    for c in &s1.candidates[..s1.count] {
+        if c.duration > t + eps {
+            next = next.min(c.duration);
+        }
+    }
+    for b in &s1.blocked[..s1.blocked_count] {
+        if b.1 > t + eps {
+            next = next.min(b.1);
+        }
+    }
+    next.is_finite()
+        && (1..GAP_SAMPLES)
+            .all(|k| shown_infeasible(pb, s1, t + (next - t) * (k as Real) / (GAP_SAMPLES as Real)))
 }
 
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].

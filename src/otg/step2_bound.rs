@@ -120,7 +120,7 @@ fn reach(pats: &[Option<Pattern>; 2], pb: &PositionProblem, vt: Real) -> Option<
 /// Whether DOF `pb` surely has no profile of duration `t` (without brake) within the
 /// final-state tolerances: `false` means "not shown", never "feasible".
 pub(crate) fn infeasible(pb: &PositionProblem, t: Real) -> bool {
-    if !(t > 0.0) {
+    if t.is_nan() || t <= 0.0 {
         return false;
     }
     let l = &pb.lim;
