@@ -164,7 +164,7 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
                 }
             }
         }
-        if let Some(s) = d.s1 {
+        if let Some(s) = &d.s1 {
             for k in 0..s.count {
                 let t = s.candidates[k].duration + d.brake;
                 if t > after + eps && t < best {

@@ -6,6 +6,13 @@
 //! the step-1 candidates not longer than `T`; its boundaries are found by bounded Brent on
 //! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
+//!
+//! Before any search the synchronization loop asks [`shown_infeasible`]: the closed-form bound
+//! of `step2_bound` (the displacement range reachable in exactly `T` under the jerk limit
+//! alone) ends a duration inside a blocked interval at the cost of a few quadratics, which
+//! is where the searches below used to fail slowly (grid, head / tail with edge bisection,
+//! alternating: 190 µs on the README's slow closed-loop input, 25 µs now). The searches stay
+//! for every duration the bound does not rule out, with their fixed grids and iteration caps.
 
 use super::calculator::CalculationWork;
 use super::profile::integrate;
