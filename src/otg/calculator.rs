@@ -333,13 +333,13 @@ pub(crate) fn calculate<const N: usize>(
     let mut first = 0;
     for _ in 0..MAX_TRIES * N + 1 {
         work.durations_tried += 1;
-        let proven_before = work.step2_infeasible;
         // First the closed-form proof for every DOF (a few quadratics each), then the builds:
         // a duration inside a blocked interval costs no search and no build of the others.
         let mut failed = (0..N)
             .map(|k| (first + k) % N)
             .find(|&i| inp.enabled[i] && plans[i].sync && shown_infeasible(&plans[i], t_sync));
-        if failed.is_some() {
+        let proven = failed.is_some();
+        if proven {
             work.step2_infeasible += 1;
         } else {
             for k in 0..N {
@@ -357,7 +357,6 @@ pub(crate) fn calculate<const N: usize>(
             synced = true;
             break;
         };
-        let proven = work.step2_infeasible > proven_before;
         first = i;
         // No profile of this duration: it may lie in a blocked interval of DOF i that step 1
         // missed; the missed interval's end is then a candidate too. Not searched when the
