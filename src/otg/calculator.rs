@@ -5,7 +5,7 @@ use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
 use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
-use super::step2::{missed_root, step2};
+use super::step2::{self, missed_root, step2};
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
 use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
@@ -30,6 +30,9 @@ pub struct CalculationWork {
     pub durations_tried: u32,
     /// Step-2 solves (a profile of a prescribed duration), all DOFs.
     pub step2: u32,
+    /// Step-2 solves ended by the closed-form infeasibility bound (`step2_bound`), before
+    /// any search.
+    pub step2_infeasible: u32,
     /// Step-2 solves that needed the sampled search of the peak family.
     pub step2_grid: u32,
     /// Step-2 solves that needed the head / tail search.
@@ -161,7 +164,7 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
                 }
             }
         }
-        if let Some(s) = d.s1 {
+        if let Some(s) = &d.s1 {
             for k in 0..s.count {
                 let t = s.candidates[k].duration + d.brake;
                 if t > after + eps && t < best {
@@ -183,6 +186,16 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
         }
     }
     best.is_finite().then_some(best)
+}
+
+/// Whether DOF `d` surely has no profile of duration `t` (with brake): the closed-form bound
+/// of [`step2::shown_infeasible`], never for its own minimal duration.
+fn shown_infeasible(d: &DofPlan, t: Real) -> bool {
+    let own = t - d.t_min <= 1e-12 * (1.0 + t);
+    match (&d.problem, &d.s1) {
+        (Some(pb), Some(s1)) if !own => step2::shown_infeasible(pb, s1, t - d.brake),
+        _ => false,
+    }
 }
 
 /// Whether a synchronized profile really lasts `t` (its own time-optimal one always does).
@@ -320,15 +333,24 @@ pub(crate) fn calculate<const N: usize>(
     let mut first = 0;
     for _ in 0..MAX_TRIES * N + 1 {
         work.durations_tried += 1;
-        let mut failed = None;
-        for k in 0..N {
-            let i = (first + k) % N;
-            if inp.enabled[i]
-                && plans[i].sync
-                && !build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i])
-            {
-                failed = Some(i);
-                break;
+        // First the closed-form proof for every DOF (a few quadratics each), then the builds:
+        // a duration inside a blocked interval costs no search and no build of the others.
+        let mut failed = (0..N)
+            .map(|k| (first + k) % N)
+            .find(|&i| inp.enabled[i] && plans[i].sync && shown_infeasible(&plans[i], t_sync));
+        let proven = failed.is_some();
+        if proven {
+            work.step2_infeasible += 1;
+        } else {
+            for k in 0..N {
+                let i = (first + k) % N;
+                if inp.enabled[i]
+                    && plans[i].sync
+                    && !build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i])
+                {
+                    failed = Some(i);
+                    break;
+                }
             }
         }
         let Some(i) = failed else {
@@ -337,15 +359,16 @@ pub(crate) fn calculate<const N: usize>(
         };
         first = i;
         // No profile of this duration: it may lie in a blocked interval of DOF i that step 1
-        // missed; the missed interval's end is then a candidate too.
+        // missed; the missed interval's end is then a candidate too. Not searched when the
+        // closed-form bound shows the gap up to the DOF's next step-1 duration blocked.
         let d = &mut plans[i];
-        if let Some(pb) = &d.problem {
+        if let (Some(pb), Some(s1)) = (&d.problem, &d.s1) {
             let t = t_sync - d.brake;
             let answered = match (d.missed_after, &d.missed) {
                 (Some(_), None) => true,
                 (Some(_), Some(c)) => c.duration > t + 1e-12 * (1.0 + t),
                 (None, _) => false,
-            };
+            } || (proven && step2::gap_shown_blocked(pb, s1, t));
             if !answered {
                 work.missed_root += 1;
                 d.missed = missed_root(pb, t);
