@@ -1049,7 +1049,7 @@ mod tests {
     }
 
     /// A random problem with the start acceleration and target inside the limits.
-    fn random_problem(r: &mut crate::math::SplitMix) -> PositionProblem {
+    pub(super) fn random_problem(r: &mut crate::math::SplitMix) -> PositionProblem {
         let lim = Limits {
             v_max: r.range([0.2, 3.0]),
             v_min: -r.range([0.2, 3.0]),
@@ -1335,5 +1335,114 @@ mod tests {
         };
         let s = step1(&pb).unwrap();
         assert!((s.t_min() - 12.0).abs() < 1e-12, "{}", s.t_min());
+    }
+}
+
+/// Step 1's blocked intervals against step 2 (failure path: a duration step 2 cannot serve).
+#[cfg(test)]
+mod blocked_tests {
+    use super::super::brake::brake;
+    use super::super::calculator::CalculationWork;
+    use super::super::step2::step2;
+    use super::*;
+
+    /// The closed loop's slow retarget (README, closed-loop section): 3 DOF, limits 1 / 5 / 50.
+    fn replay_problems() -> [PositionProblem; 3] {
+        let p0 = [-0.44293, -0.05576, 0.56144];
+        let v0 = [-0.29881, 0.38001, -0.03995];
+        let a0 = [0.65862, -2.32724, 1.09773];
+        let pf = [-0.46605, 0.01401, 0.54988];
+        let vf = [-0.15663, 0.45757, -0.06733];
+        let lim = Limits {
+            v_max: 1.0,
+            v_min: -1.0,
+            a_max: 5.0,
+            a_min: -5.0,
+            j_max: 50.0,
+        };
+        core::array::from_fn(|i| {
+            let (b, vb, ab) = brake(v0[i], a0[i], &lim, true);
+            let mut pr = Profile::start(p0[i], v0[i], a0[i]);
+            for k in 0..b.count {
+                pr.push(b.seg[k].0, b.seg[k].1);
+            }
+            PositionProblem {
+                v0: vb,
+                a0: ab,
+                vf: vf[i],
+                af: 0.0,
+                dp: pf[i] - pr.end().0,
+                lim,
+                p_tol: 1e-8,
+            }
+        })
+    }
+
+    /// `(gaps, false blocks, unreported)`: every gap between consecutive distinct candidate
+    /// durations is probed with step 2 at 3 interior points; a reported blocked interval where
+    /// step 2 finds a profile is a false block, a gap outside them where it finds none at any
+    /// probe is unreported (the calculator's missed-root path).
+    fn audit(pb: &PositionProblem, verbose: bool) -> (usize, usize, usize) {
+        let Some(s) = step1(pb) else {
+            return (0, 0, 0);
+        };
+        let mut d = [0.0; MAX_CANDIDATES];
+        for k in 0..s.count {
+            d[k] = s.candidates[k].duration;
+        }
+        let d = &mut d[..s.count];
+        d.sort_unstable_by(Real::total_cmp);
+        let mut w = CalculationWork::default();
+        let (mut gaps, mut false_blocks, mut unreported) = (0, 0, 0);
+        for k in 1..d.len() {
+            let (lo, hi) = (d[k - 1], d[k]);
+            if hi - lo <= 1e-9 * (1.0 + hi) {
+                continue;
+            }
+            gaps += 1;
+            let found = [0.25, 0.5, 0.75]
+                .iter()
+                .filter(|&&f| step2(pb, &s, lo + f * (hi - lo), &mut w).is_some())
+                .count();
+            let mid = 0.5 * (lo + hi);
+            let reported = s.blocked[..s.blocked_count]
+                .iter()
+                .any(|&(a, b)| mid > a && mid < b);
+            if reported && found > 0 {
+                false_blocks += 1;
+            }
+            if !reported && found == 0 {
+                unreported += 1;
+            }
+            if verbose {
+                eprintln!("gap ({lo}, {hi}): reported {reported}, step 2 found {found} of 3");
+            }
+        }
+        (gaps, false_blocks, unreported)
+    }
+
+    /// Known bug (README, OTG section): the blocked intervals are the 2nd–3rd and 4th–5th
+    /// distinct candidate durations, but peak roots that are also the start of a head / tail
+    /// profile with a free plateau are not ends of a blocked interval, which shifts the
+    /// pairing. Ignored until fixed; run with `-- --ignored --nocapture` for the counts.
+    #[test]
+    #[ignore]
+    fn blocked_intervals_agree_with_step2() {
+        let mut r = crate::math::SplitMix(29);
+        let (mut gaps, mut false_blocks, mut unreported) = (0, 0, 0);
+        for (i, pb) in replay_problems().iter().enumerate() {
+            eprintln!("replay DOF {i}:");
+            let (g, f, u) = audit(pb, true);
+            (gaps, false_blocks, unreported) = (gaps + g, false_blocks + f, unreported + u);
+        }
+        for _ in 0..2000 {
+            let mut pb = tests::random_problem(&mut r);
+            pb.dp *= 0.3;
+            let (g, f, u) = audit(&pb, false);
+            (gaps, false_blocks, unreported) = (gaps + g, false_blocks + f, unreported + u);
+        }
+        eprintln!("{gaps} gaps, {false_blocks} false blocks, {unreported} unreported");
+        assert!(gaps > 500, "{gaps}");
+        assert_eq!((false_blocks, unreported), (0, 0));
     }
 }
