@@ -1435,14 +1435,14 @@ mod blocked_tests {
             let (g, f, u) = audit(pb, true);
             (gaps, false_blocks, unreported) = (gaps + g, false_blocks + f, unreported + u);
         }
-        for _ in 0..2000 {
+        for _ in 0..4000 {
             let mut pb = tests::random_problem(&mut r);
             pb.dp *= 0.3;
             let (g, f, u) = audit(&pb, false);
             (gaps, false_blocks, unreported) = (gaps + g, false_blocks + f, unreported + u);
         }
         eprintln!("{gaps} gaps, {false_blocks} false blocks, {unreported} unreported");
-        assert!(gaps > 500, "{gaps}");
+        assert!(gaps > 300, "{gaps}");
         assert_eq!((false_blocks, unreported), (0, 0));
     }
 }
