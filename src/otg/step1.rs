@@ -133,11 +133,17 @@ impl PositionProblem {
     /// that the end velocity and acceleration stay (and, with a plateau, so that the first
     /// segment still ends at the limit).
     pub fn head_slope(&self, s: Real, a1: Real) -> Real {
+        self.head_with_slope(s, a1).2
+    }
+
+    /// `(D, T, dD/da1)` of [`Self::head`] without plateau: one evaluation for both.
+    #[inline]
+    pub fn head_with_slope(&self, s: Real, a1: Real) -> (Real, Real, Real) {
         let jm = self.lim.j_max;
-        let (_, _, tau, tr) = self.head(s, a1, 0.0);
+        let (d, t, tau, tr) = self.head(s, a1, 0.0);
         let (_, v1, _) = integrate(0.0, self.v0, self.a0, s * jm, tau);
         let (xv, xa) = transition_partials(&tr, v1, a1);
-        s * v1 / jm + xv * s * a1 / jm + xa
+        (d, t, s * v1 / jm + xv * s * a1 / jm + xa)
     }
 
     /// [`Family::Alternating`] with jerk `jm` (signed) and duration `t`: the sums
@@ -537,6 +543,7 @@ impl Step1 {
 }
 
 /// Step 1 for one DOF; `None` when no candidate was found (numerical failure).
+#[inline(never)]
 pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     let mut s = Step1::default();
     let l = pb.lim;
@@ -679,7 +686,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     }
 
     // Profiles whose acceleration turns without passing through zero.
-    if pb.a0 != 0.0 || pb.af != 0.0 {
+    if (pb.a0 != 0.0 || pb.af != 0.0) && !turns_add_nothing(pb, &s) {
         turn_candidates(pb, false, &mut s);
         turn_candidates(&pb.reversed(), true, &mut s);
     }
@@ -697,6 +704,46 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 
     super::blocked::blocked_intervals(pb, &mut s);
     Some(s)
+}
+
+/// Whether the head / tail families can add nothing to the candidates of `s`, shown in
+/// closed form when `a0` and `af` do not have opposite signs.
+///
+/// Take `af = 0` first. The head family then needs `s·a0 < 0` and its first segment stops
+/// short of zero; its transition either turns away from zero (and comes back without crossing
+/// it) or goes on through zero, and then the whole profile is a zero-cruise peak profile (half
+/// 1 up to where the acceleration crosses zero, half 2 the rest). The tail family is the time
+/// reverse, and a target acceleration of the sign of `a0` adds only turns on the same side.
+/// So every head / tail profile that is not already a peak candidate keeps the acceleration at
+/// one sign `σ` (that of `a0`, or of `af` when `a0 = 0`): the velocity runs monotonically from
+/// `v0` to `vf` (so `σ·(vf − v0) > 0`) and the displacement lies between `min(v0, vf)·T` and
+/// `max(v0, vf)·T`. None exists when these fail; with a target at rest (no blocked intervals
+/// needed) none is shorter than the best candidate either when
+/// `(|Δp| − p_tol) / max(|v0|, |vf|)` is at least the best duration.
+fn turns_add_nothing(pb: &PositionProblem, s: &Step1) -> bool {
+    if pb.a0 * pb.af < 0.0 {
+        return false;
+    }
+    let sigma = if pb.a0 != 0.0 {
+        pb.a0.signum()
+    } else {
+        pb.af.signum()
+    };
+    let (v0, vf, dp, tol) = (pb.v0, pb.vf, pb.dp, pb.p_tol);
+    if sigma * (vf - v0) <= 0.0 {
+        return true;
+    }
+    if (v0.min(vf) >= 0.0 && dp < -tol) || (v0.max(vf) <= 0.0 && dp > tol) {
+        return true;
+    }
+    if vf != 0.0 || pb.af != 0.0 || s.count == 0 {
+        return false;
+    }
+    let mut best = Real::INFINITY;
+    for c in &s.candidates[..s.count] {
+        best = best.min(c.duration);
+    }
+    dp.abs() - tol >= v0.abs().max(vf.abs()) * best * (1.0 + 1e-9)
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
@@ -851,15 +898,20 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
                     add(out, x, 0.0, &orig);
                 }
             };
+            // D − Δp and the slope at one point, from one evaluation of the head profile.
+            let g_and_slope = |a1: Real| {
+                let (d, t, sl) = pb.head_with_slope(sf, a1);
+                last.set(((a1, 0.0), t, d - pb.dp));
+                (d - pb.dp, sl)
+            };
             let mut sp = [0.0; TURN_SAMPLES + 7];
             let ns = turn_splits(pb, sf, lo, hi, &mut sp);
             let mut xa = lo;
-            let mut ga = *at_a0.get_or_insert_with(|| g(xa));
-            let mut da = slope(xa);
+            let (g_lo, mut da) = g_and_slope(xa);
+            let mut ga = *at_a0.get_or_insert(g_lo);
             for k in 0..=ns {
                 let xb = if k == ns { hi } else { sp[k] };
-                let gb = g(xb);
-                let db = slope(xb);
+                let (gb, db) = g_and_slope(xb);
                 // Slopes within rounding of zero (D constant while the inner transition
                 // continues) are no turning point.
                 if da.abs() > SLOPE_FLOOR && db.abs() > SLOPE_FLOOR && (da < 0.0) != (db < 0.0) {
@@ -1235,7 +1287,18 @@ mod tests {
                                             && cx >= ca - 1e-12 * (1.0 + ca.abs())
                                             && cx <= cb + 1e-12 * (1.0 + cb.abs())
                                     });
-                                    if !hit {
+                                    // Skipped families: a duplicate of a candidate's
+                                    // profile (see `turns_add_nothing`) or, at rest, no
+                                    // shorter than the best.
+                                    let skipped_dup = turns_add_nothing(&pb, &s)
+                                        && s.candidates[..s.count].iter().any(|o| {
+                                            (o.duration - c.duration).abs()
+                                                <= 1e-9 * (1.0 + c.duration)
+                                                || (pb.vf == 0.0
+                                                    && pb.af == 0.0
+                                                    && c.duration >= s.t_min())
+                                        });
+                                    if !hit && !skipped_dup {
                                         missed += 1;
                                         if missed < 4 {
                                             eprintln!(
@@ -1304,6 +1367,50 @@ mod tests {
         let (changes, kept, missed) = dense_turn_misses(0);
         assert!(changes > 100 && kept > 50, "{changes} {kept}");
         assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
+    }
+
+    #[test]
+    fn skipped_turn_families_add_nothing() {
+        // Wherever `turns_add_nothing` skips the head / tail families, running them anyway
+        // adds no candidate whose duration is not already a candidate's (a duplicate of a
+        // peak profile), and at rest none shorter than the best. Random problems with the
+        // target acceleration zero or of the sign of a0, half of them at rest.
+        let mut r = crate::math::SplitMix(31);
+        let (mut skipped, mut found) = (0, 0);
+        for i in 0..6000 {
+            let mut pb = random_problem(&mut r);
+            pb.dp *= 0.3;
+            match i % 3 {
+                0 => pb.af = 0.0,
+                1 => pb.af = pb.af.abs().copysign(pb.a0),
+                _ => {
+                    pb.af = 0.0;
+                    pb.vf = 0.0;
+                }
+            }
+            let Some(s) = step1(&pb) else { continue };
+            if !turns_add_nothing(&pb, &s) || s.count == 0 {
+                continue;
+            }
+            skipped += 1;
+            let mut all = s;
+            turn_candidates(&pb, false, &mut all);
+            turn_candidates(&pb.reversed(), true, &mut all);
+            for c in &all.candidates[s.count..all.count] {
+                found += 1;
+                let dup = s.candidates[..s.count]
+                    .iter()
+                    .any(|o| (o.duration - c.duration).abs() <= 1e-9 * (1.0 + c.duration));
+                let at_rest = pb.vf == 0.0 && pb.af == 0.0;
+                assert!(
+                    dup || (at_rest && c.duration >= s.t_min()),
+                    "{pb:?}: skipped {c:?} (candidates {:?})",
+                    &s.candidates[..s.count]
+                );
+            }
+        }
+        eprintln!("{skipped} skipped, {found} head / tail candidates in them");
+        assert!(skipped > 1000, "{skipped}");
     }
 
     #[test]
