@@ -13,8 +13,11 @@
 //! direction are merged (only the ends of the merged run are evaluated); on any other piece
 //! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
 //! sub-intervals. Each monotone interval holds at most one root, found by one bounded Brent
-//! (no sampling, no local searches). The shortest candidate is time-optimal; the others give
-//! the blocked intervals (durations for which no profile exists).
+//! (no sampling, no local searches). The head / tail families are searched only where they
+//! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
+//! shortest candidate is time-optimal; the others give the blocked intervals (durations for
+//! which no profile exists; their derivation from the sorted durations is wrong where some
+//! candidates are no ends of a feasible interval, see the test `blocked_intervals_agree_with_step2`).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
