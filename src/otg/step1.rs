@@ -841,8 +841,6 @@ fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
 /// closed-form residual before `check`.
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
-    // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
-    let mut at_a0: Option<Real> = None;
     for s in [1i8, -1] {
         let sf = Real::from(s);
         let lim_a = if s > 0 { l.a_max } else { l.a_min };
@@ -910,8 +908,7 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
             let mut sp = [0.0; TURN_SAMPLES + 7];
             let ns = turn_splits(pb, sf, lo, hi, &mut sp);
             let mut xa = lo;
-            let (g_lo, mut da) = g_and_slope(xa);
-            let mut ga = *at_a0.get_or_insert(g_lo);
+            let (mut ga, mut da) = g_and_slope(xa);
             for k in 0..=ns {
                 let xb = if k == ns { hi } else { sp[k] };
                 let (gb, db) = g_and_slope(xb);
