@@ -13,8 +13,11 @@
 //! direction are merged (only the ends of the merged run are evaluated); on any other piece
 //! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
 //! sub-intervals. Each monotone interval holds at most one root, found by one bounded Brent
-//! (no sampling, no local searches). The shortest candidate is time-optimal; the others give
-//! the blocked intervals (durations for which no profile exists).
+//! (no sampling, no local searches). The head / tail families are searched only where they
+//! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
+//! shortest candidate is time-optimal; the others give the blocked intervals (durations for
+//! which no profile exists; their derivation from the sorted durations is wrong where some
+//! candidates are no ends of a feasible interval, see the test `blocked_intervals_agree_with_step2`).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
@@ -133,11 +136,17 @@ impl PositionProblem {
     /// that the end velocity and acceleration stay (and, with a plateau, so that the first
     /// segment still ends at the limit).
     pub fn head_slope(&self, s: Real, a1: Real) -> Real {
+        self.head_with_slope(s, a1).2
+    }
+
+    /// `(D, T, dD/da1)` of [`Self::head`] without plateau: one evaluation for both.
+    #[inline]
+    pub fn head_with_slope(&self, s: Real, a1: Real) -> (Real, Real, Real) {
         let jm = self.lim.j_max;
-        let (_, _, tau, tr) = self.head(s, a1, 0.0);
+        let (d, t, tau, tr) = self.head(s, a1, 0.0);
         let (_, v1, _) = integrate(0.0, self.v0, self.a0, s * jm, tau);
         let (xv, xa) = transition_partials(&tr, v1, a1);
-        s * v1 / jm + xv * s * a1 / jm + xa
+        (d, t, s * v1 / jm + xv * s * a1 / jm + xa)
     }
 
     /// [`Family::Alternating`] with jerk `jm` (signed) and duration `t`: the sums
@@ -537,6 +546,7 @@ impl Step1 {
 }
 
 /// Step 1 for one DOF; `None` when no candidate was found (numerical failure).
+#[inline(never)]
 pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     let mut s = Step1::default();
     let l = pb.lim;
@@ -679,7 +689,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     }
 
     // Profiles whose acceleration turns without passing through zero.
-    if pb.a0 != 0.0 || pb.af != 0.0 {
+    if (pb.a0 != 0.0 || pb.af != 0.0) && !turns_add_nothing(pb, &s) {
         turn_candidates(pb, false, &mut s);
         turn_candidates(&pb.reversed(), true, &mut s);
     }
@@ -697,6 +707,46 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 
     super::blocked::blocked_intervals(pb, &mut s);
     Some(s)
+}
+
+/// Whether the head / tail families can add nothing to the candidates of `s`, shown in
+/// closed form when `a0` and `af` do not have opposite signs.
+///
+/// Take `af = 0` first. The head family then needs `s·a0 < 0` and its first segment stops
+/// short of zero; its transition either turns away from zero (and comes back without crossing
+/// it) or goes on through zero, and then the whole profile is a zero-cruise peak profile (half
+/// 1 up to where the acceleration crosses zero, half 2 the rest). The tail family is the time
+/// reverse, and a target acceleration of the sign of `a0` adds only turns on the same side.
+/// So every head / tail profile that is not already a peak candidate keeps the acceleration at
+/// one sign `σ` (that of `a0`, or of `af` when `a0 = 0`): the velocity runs monotonically from
+/// `v0` to `vf` (so `σ·(vf − v0) > 0`) and the displacement lies between `min(v0, vf)·T` and
+/// `max(v0, vf)·T`. None exists when these fail; with a target at rest (no blocked intervals
+/// needed) none is shorter than the best candidate either when
+/// `(|Δp| − p_tol) / max(|v0|, |vf|)` is at least the best duration.
+fn turns_add_nothing(pb: &PositionProblem, s: &Step1) -> bool {
+    if pb.a0 * pb.af < 0.0 {
+        return false;
+    }
+    let sigma = if pb.a0 != 0.0 {
+        pb.a0.signum()
+    } else {
+        pb.af.signum()
+    };
+    let (v0, vf, dp, tol) = (pb.v0, pb.vf, pb.dp, pb.p_tol);
+    if sigma * (vf - v0) <= 0.0 {
+        return true;
+    }
+    if (v0.min(vf) >= 0.0 && dp < -tol) || (v0.max(vf) <= 0.0 && dp > tol) {
+        return true;
+    }
+    if vf != 0.0 || pb.af != 0.0 || s.count == 0 {
+        return false;
+    }
+    let mut best = Real::INFINITY;
+    for c in &s.candidates[..s.count] {
+        best = best.min(c.duration);
+    }
+    dp.abs() - tol >= v0.abs().max(vf.abs()) * best * (1.0 + 1e-9)
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
@@ -791,8 +841,6 @@ fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
 /// closed-form residual before `check`.
 fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
     let l = pb.lim;
-    // D − Δp at `a1 = a0` without plateau: no first segment, so the same for both signs.
-    let mut at_a0: Option<Real> = None;
     for s in [1i8, -1] {
         let sf = Real::from(s);
         let lim_a = if s > 0 { l.a_max } else { l.a_min };
@@ -851,15 +899,19 @@ fn turn_candidates(pb: &PositionProblem, tail: bool, out: &mut Step1) {
                     add(out, x, 0.0, &orig);
                 }
             };
+            // D − Δp and the slope at one point, from one evaluation of the head profile.
+            let g_and_slope = |a1: Real| {
+                let (d, t, sl) = pb.head_with_slope(sf, a1);
+                last.set(((a1, 0.0), t, d - pb.dp));
+                (d - pb.dp, sl)
+            };
             let mut sp = [0.0; TURN_SAMPLES + 7];
             let ns = turn_splits(pb, sf, lo, hi, &mut sp);
             let mut xa = lo;
-            let mut ga = *at_a0.get_or_insert_with(|| g(xa));
-            let mut da = slope(xa);
+            let (mut ga, mut da) = g_and_slope(xa);
             for k in 0..=ns {
                 let xb = if k == ns { hi } else { sp[k] };
-                let gb = g(xb);
-                let db = slope(xb);
+                let (gb, db) = g_and_slope(xb);
                 // Slopes within rounding of zero (D constant while the inner transition
                 // continues) are no turning point.
                 if da.abs() > SLOPE_FLOOR && db.abs() > SLOPE_FLOOR && (da < 0.0) != (db < 0.0) {
@@ -1049,7 +1101,7 @@ mod tests {
     }
 
     /// A random problem with the start acceleration and target inside the limits.
-    fn random_problem(r: &mut crate::math::SplitMix) -> PositionProblem {
+    pub(super) fn random_problem(r: &mut crate::math::SplitMix) -> PositionProblem {
         let lim = Limits {
             v_max: r.range([0.2, 3.0]),
             v_min: -r.range([0.2, 3.0]),
@@ -1235,7 +1287,18 @@ mod tests {
                                             && cx >= ca - 1e-12 * (1.0 + ca.abs())
                                             && cx <= cb + 1e-12 * (1.0 + cb.abs())
                                     });
-                                    if !hit {
+                                    // Skipped families: a duplicate of a candidate's
+                                    // profile (see `turns_add_nothing`) or, at rest, no
+                                    // shorter than the best.
+                                    let skipped_dup = turns_add_nothing(&pb, &s)
+                                        && s.candidates[..s.count].iter().any(|o| {
+                                            (o.duration - c.duration).abs()
+                                                <= 1e-9 * (1.0 + c.duration)
+                                                || (pb.vf == 0.0
+                                                    && pb.af == 0.0
+                                                    && c.duration >= s.t_min())
+                                        });
+                                    if !hit && !skipped_dup {
                                         missed += 1;
                                         if missed < 4 {
                                             eprintln!(
@@ -1307,6 +1370,50 @@ mod tests {
     }
 
     #[test]
+    fn skipped_turn_families_add_nothing() {
+        // Wherever `turns_add_nothing` skips the head / tail families, running them anyway
+        // adds no candidate whose duration is not already a candidate's (a duplicate of a
+        // peak profile), and at rest none shorter than the best. Random problems with the
+        // target acceleration zero or of the sign of a0, half of them at rest.
+        let mut r = crate::math::SplitMix(31);
+        let (mut skipped, mut found) = (0, 0);
+        for i in 0..6000 {
+            let mut pb = random_problem(&mut r);
+            pb.dp *= 0.3;
+            match i % 3 {
+                0 => pb.af = 0.0,
+                1 => pb.af = pb.af.abs().copysign(pb.a0),
+                _ => {
+                    pb.af = 0.0;
+                    pb.vf = 0.0;
+                }
+            }
+            let Some(s) = step1(&pb) else { continue };
+            if !turns_add_nothing(&pb, &s) || s.count == 0 {
+                continue;
+            }
+            skipped += 1;
+            let mut all = s;
+            turn_candidates(&pb, false, &mut all);
+            turn_candidates(&pb.reversed(), true, &mut all);
+            for c in &all.candidates[s.count..all.count] {
+                found += 1;
+                let dup = s.candidates[..s.count]
+                    .iter()
+                    .any(|o| (o.duration - c.duration).abs() <= 1e-9 * (1.0 + c.duration));
+                let at_rest = pb.vf == 0.0 && pb.af == 0.0;
+                assert!(
+                    dup || (at_rest && c.duration >= s.t_min()),
+                    "{pb:?}: skipped {c:?} (candidates {:?})",
+                    &s.candidates[..s.count]
+                );
+            }
+        }
+        eprintln!("{skipped} skipped, {found} head / tail candidates in them");
+        assert!(skipped > 1000, "{skipped}");
+    }
+
+    #[test]
     fn rest_to_rest_unit_limits() {
         let pb = PositionProblem {
             v0: 0.0,
@@ -1335,5 +1442,114 @@ mod tests {
         };
         let s = step1(&pb).unwrap();
         assert!((s.t_min() - 12.0).abs() < 1e-12, "{}", s.t_min());
+    }
+}
+
+/// Step 1's blocked intervals against step 2 (failure path: a duration step 2 cannot serve).
+#[cfg(test)]
+mod blocked_tests {
+    use super::super::brake::brake;
+    use super::super::calculator::CalculationWork;
+    use super::super::step2::step2;
+    use super::*;
+
+    /// The closed loop's slow retarget (README, closed-loop section): 3 DOF, limits 1 / 5 / 50.
+    fn replay_problems() -> [PositionProblem; 3] {
+        let p0 = [-0.44293, -0.05576, 0.56144];
+        let v0 = [-0.29881, 0.38001, -0.03995];
+        let a0 = [0.65862, -2.32724, 1.09773];
+        let pf = [-0.46605, 0.01401, 0.54988];
+        let vf = [-0.15663, 0.45757, -0.06733];
+        let lim = Limits {
+            v_max: 1.0,
+            v_min: -1.0,
+            a_max: 5.0,
+            a_min: -5.0,
+            j_max: 50.0,
+        };
+        core::array::from_fn(|i| {
+            let (b, vb, ab) = brake(v0[i], a0[i], &lim, true);
+            let mut pr = Profile::start(p0[i], v0[i], a0[i]);
+            for k in 0..b.count {
+                pr.push(b.seg[k].0, b.seg[k].1);
+            }
+            PositionProblem {
+                v0: vb,
+                a0: ab,
+                vf: vf[i],
+                af: 0.0,
+                dp: pf[i] - pr.end().0,
+                lim,
+                p_tol: 1e-8,
+            }
+        })
+    }
+
+    /// `(gaps, false blocks, unreported)`: every gap between consecutive distinct candidate
+    /// durations is probed with step 2 at 3 interior points; a reported blocked interval where
+    /// step 2 finds a profile is a false block, a gap outside them where it finds none at any
+    /// probe is unreported (the calculator's missed-root path).
+    fn audit(pb: &PositionProblem, verbose: bool) -> (usize, usize, usize) {
+        let Some(s) = step1(pb) else {
+            return (0, 0, 0);
+        };
+        let mut d = [0.0; MAX_CANDIDATES];
+        for k in 0..s.count {
+            d[k] = s.candidates[k].duration;
+        }
+        let d = &mut d[..s.count];
+        d.sort_unstable_by(Real::total_cmp);
+        let mut w = CalculationWork::default();
+        let (mut gaps, mut false_blocks, mut unreported) = (0, 0, 0);
+        for k in 1..d.len() {
+            let (lo, hi) = (d[k - 1], d[k]);
+            if hi - lo <= 1e-9 * (1.0 + hi) {
+                continue;
+            }
+            gaps += 1;
+            let found = [0.25, 0.5, 0.75]
+                .iter()
+                .filter(|&&f| step2(pb, &s, lo + f * (hi - lo), &mut w).is_some())
+                .count();
+            let mid = 0.5 * (lo + hi);
+            let reported = s.blocked[..s.blocked_count]
+                .iter()
+                .any(|&(a, b)| mid > a && mid < b);
+            if reported && found > 0 {
+                false_blocks += 1;
+            }
+            if !reported && found == 0 {
+                unreported += 1;
+            }
+            if verbose {
+                eprintln!("gap ({lo}, {hi}): reported {reported}, step 2 found {found} of 3");
+            }
+        }
+        (gaps, false_blocks, unreported)
+    }
+
+    /// Known bug (README, OTG section): the blocked intervals are the 2nd–3rd and 4th–5th
+    /// distinct candidate durations, but peak roots that are also the start of a head / tail
+    /// profile with a free plateau are not ends of a blocked interval, which shifts the
+    /// pairing. Ignored until fixed; run with `-- --ignored --nocapture` for the counts.
+    #[test]
+    #[ignore]
+    fn blocked_intervals_agree_with_step2() {
+        let mut r = crate::math::SplitMix(29);
+        let (mut gaps, mut false_blocks, mut unreported) = (0, 0, 0);
+        for (i, pb) in replay_problems().iter().enumerate() {
+            eprintln!("replay DOF {i}:");
+            let (g, f, u) = audit(pb, true);
+            (gaps, false_blocks, unreported) = (gaps + g, false_blocks + f, unreported + u);
+        }
+        for _ in 0..4000 {
+            let mut pb = tests::random_problem(&mut r);
+            pb.dp *= 0.3;
+            let (g, f, u) = audit(&pb, false);
+            (gaps, false_blocks, unreported) = (gaps + g, false_blocks + f, unreported + u);
+        }
+        eprintln!("{gaps} gaps, {false_blocks} false blocks, {unreported} unreported");
+        assert!(gaps > 300, "{gaps}");
+        assert_eq!((false_blocks, unreported), (0, 0));
     }
 }
