@@ -15,7 +15,10 @@
 //!   three high-limit cases where rsruckig's shorter profile exceeds the jerk limit (an
 //!   invalid profile is no duration bound; the families now skip the comparison there); and
 //!   three tail profiles turning next to the edge of the feasible turning accelerations; and a
-//!   head profile whose two roots shared one cell of the turning-acceleration grid.
+//!   head profile whose two roots shared one cell of the turning-acceleration grid; and the
+//!   freeze recomputation of tracking episode 2083, whose brake ended 1 ulp above `v_max`, so
+//!   that the main profile after it (peaking 8 % above `v_max`) counted as brake and escaped
+//!   the limit check (the checker now checks the limits from the first safe state on).
 //! - brake case 15893 and high-limits case 19352 of the 400 000-case families run, and
 //!   tracking_paper episode 393 of a 2 000 000-cycle run.
 
@@ -111,5 +114,5 @@ fn long_run_cases() {
             panic!("{} (was: {}): {e}\n    input: {line}", v["id"], v["was"]);
         }
     }
-    assert!(n >= 19, "{n}");
+    assert!(n >= 20, "{n}");
 }

@@ -114,14 +114,12 @@ fn push_transition(p: &mut Profile, tr: &Transition) {
 }
 
 /// Whether a built profile ends in the target state and respects the limits. Leading
-/// segments that start with the velocity still outside its limits (a brake that cannot avoid
-/// an overshoot with the given jerk) become part of the brake.
+/// segments that start with the velocity still outside its limits and bring it back (a brake
+/// that cannot avoid an overshoot with the given jerk) become part of the brake
+/// ([`Profile::absorb_outside_start`]).
 fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) -> bool {
-    while pf.is_some()
-        && p.brake_count < p.count
-        && (p.v[p.brake_count] > lim.v_max || p.v[p.brake_count] < lim.v_min)
-    {
-        p.brake_count += 1;
+    if pf.is_some() {
+        p.absorb_outside_start(lim.v_min, lim.v_max);
     }
     let (pe, ve, ae) = p.end();
     let (tv, ta) = end_tolerances(lim, p.duration());

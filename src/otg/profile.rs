@@ -19,6 +19,16 @@ pub struct PositionExtrema {
     pub t_max: Real,
 }
 
+/// Velocity tolerance of the limit checks [unit/s]: 1e-12 relative (0 without a finite
+/// limit, the velocity interface).
+fn velocity_tolerance(v_min: Real, v_max: Real) -> Real {
+    if v_max.is_finite() {
+        1e-12 * (1.0 + v_max.abs().max(v_min.abs()))
+    } else {
+        0.0
+    }
+}
+
 /// Exact state after a constant-jerk segment.
 #[inline]
 pub(crate) fn integrate(p: Real, v: Real, a: Real, j: Real, t: Real) -> (Real, Real, Real) {
@@ -177,14 +187,36 @@ impl Profile {
         e
     }
 
+    /// Absorbs into the brake part the leading segments that start with the velocity still
+    /// outside `[v_min, v_max]` (beyond the tolerance of [`Self::within_limits`]) and do not
+    /// carry it further out: the rest of an overshoot the brake could not avoid with the given
+    /// jerk. A segment starting within the tolerance stays in the main part, so a brake that
+    /// ends at the limit up to rounding does not exempt the following segments from the limit
+    /// check (tracking episode 2083 of the 10 M run: a brake ending 1 ulp above `v_max`
+    /// exempted a main profile that peaked 8 % above it).
+    pub fn absorb_outside_start(&mut self, v_min: Real, v_max: Real) {
+        let tol_v = velocity_tolerance(v_min, v_max);
+        while self.brake_count < self.count {
+            let (k, v) = (self.brake_count, self.v[self.brake_count]);
+            let next = self.v[k + 1];
+            let back = if v > v_max + tol_v {
+                next <= v
+            } else if v < v_min - tol_v {
+                next >= v
+            } else {
+                false
+            };
+            if !back {
+                break;
+            }
+            self.brake_count += 1;
+        }
+    }
+
     /// Whether velocity and acceleration stay within the limits (plus `tol`) after the brake
     /// part, checked at segment boundaries and at interior velocity extrema.
     pub fn within_limits(&self, v_min: Real, v_max: Real, a_min: Real, a_max: Real) -> bool {
-        let tol_v = if v_max.is_finite() {
-            1e-12 * (1.0 + v_max.abs().max(v_min.abs()))
-        } else {
-            0.0
-        };
+        let tol_v = velocity_tolerance(v_min, v_max);
         let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
         for k in self.brake_count..=self.count {
             let (v, a) = (self.v[k], self.a[k]);
@@ -229,6 +261,35 @@ mod tests {
         let (pm, _, _) = p.at(0.35);
         let (q, _, _) = integrate(p.p[1], p.v[1], p.a[1], 0.0, 0.05);
         assert!((pm - q).abs() < 1e-14);
+    }
+
+    /// Regression (tracking episode 2083 of the 10 M run): a brake ending 1 ulp above `v_max`
+    /// does not make the segments after it part of the brake; an overshoot the brake could
+    /// not avoid (the velocity still outside and coming back) does.
+    #[test]
+    fn absorb_outside_start_only_beyond_the_tolerance() {
+        let v_max = 0.9247494592914983;
+        let mut p = Profile::start(0.0, v_max + Real::EPSILON, -1e-7);
+        p.push(2.2, 0.26);
+        p.push(-2.2, 0.5);
+        p.absorb_outside_start(-v_max, v_max);
+        assert_eq!(p.brake_count, 0);
+        assert!(!p.within_limits(-v_max, v_max, -1.0, 1.0));
+
+        let mut q = Profile::start(0.0, 1.2, -1.0);
+        q.push(1.0, 0.1);
+        q.push(1.0, 0.9);
+        q.push(0.0, 1.0);
+        q.absorb_outside_start(-1.0, 1.0);
+        assert_eq!(q.brake_count, 2, "{:?}", &q.v[..4]);
+
+        // Outside and carried further out: not a brake, and not within the limits.
+        let mut r = Profile::start(0.0, 1.2, 0.1);
+        r.push(1.0, 0.1);
+        r.push(-1.0, 2.0);
+        r.absorb_outside_start(-1.0, 1.0);
+        assert_eq!(r.brake_count, 0);
+        assert!(!r.within_limits(-1.0, 1.0, -1.0, 1.0));
     }
 
     #[test]

@@ -774,10 +774,7 @@ pub(crate) fn check(pb: &PositionProblem, c: &Candidate) -> bool {
         p.push(j, t);
     }
     let l = &pb.lim;
-    while p.brake_count < p.count && (p.v[p.brake_count] > l.v_max || p.v[p.brake_count] < l.v_min)
-    {
-        p.brake_count += 1;
-    }
+    p.absorb_outside_start(l.v_min, l.v_max);
     let (pe, ve, ae) = p.end();
     let (tv, ta) = end_tolerances(l, p.duration());
     (pe - pb.dp).abs() < pb.p_tol

@@ -176,7 +176,6 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
         }
     }
 
-    let brake: [f64; N] = std::array::from_fn(|dof| traj.brake_duration(dof));
     // Up to where each DOF is checked: the duration when synchronized, else its own end.
     let sync_all = matches!(case.sync, Sync::Time | Sync::Phase);
     let horizon: [f64; N] = std::array::from_fn(|dof| if sync_all { d } else { ends[dof] });
@@ -208,7 +207,7 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
             pscale[dof] = pscale[dof].max(p[dof].abs());
             let (vmin, vmax) = (case.vmin_of(dof), case.vmax[dof]);
             let (amin, amax) = (case.amin_of(dof), case.amax[dof]);
-            if !released[dof] && t >= brake[dof] {
+            if !released[dof] {
                 released[dof] = is_safe(case, dof, v[dof], a[dof]);
             }
             if released[dof] {
@@ -346,9 +345,10 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
 
 /// Whether a state of `dof` is inside the limits and not bound to leave them: |a| within, v
 /// within, and v still within once a is brought to zero at full jerk. Before the first safe
-/// state (and before the brake pre-trajectory ends) the limits are not checked: leaving an
-/// unsafe start takes the time physics needs, and generators differ in how they split it
-/// between the brake and the profile.
+/// state the limits are not checked: leaving an unsafe start takes the time physics needs.
+/// From the first safe state on they are, whatever the generator calls its brake part (a
+/// brake ending at the limit up to rounding once exempted a main profile that peaked 8 %
+/// above it: tracking episode 2083 of the 10 M run).
 pub fn is_safe<const N: usize>(case: &Case<N>, dof: usize, v: f64, a: f64) -> bool {
     let (vmin, vmax) = (case.vmin_of(dof), case.vmax[dof]);
     let (amin, amax) = (case.amin_of(dof), case.amax[dof]);
@@ -465,7 +465,7 @@ pub fn check_closed_loop<const N: usize, G: Generator<N>>(
             ));
         }
         for (dof, r) in released.iter_mut().enumerate() {
-            if !*r && out.time >= traj.brake_duration(dof) {
+            if !*r {
                 *r = is_safe(case, dof, out.v[dof], out.a[dof]);
             }
         }
