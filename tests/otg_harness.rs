@@ -128,9 +128,6 @@ impl<const N: usize, S: Sampled<N>> Sampled<N> for Defect<S> {
     fn switching_times(&self, dof: usize, out: &mut Vec<f64>) {
         self.inner.switching_times(dof, out)
     }
-    fn brake_duration(&self, dof: usize) -> f64 {
-        self.inner.brake_duration(dof)
-    }
     fn independent_min_durations(&self) -> [f64; N] {
         self.inner.independent_min_durations()
     }

@@ -25,8 +25,6 @@ pub trait Sampled<const N: usize> {
     fn state(&self, t: f64) -> ([f64; N], [f64; N], [f64; N]);
     /// Appends the absolute times of every segment boundary of `dof` (brake included).
     fn switching_times(&self, dof: usize, out: &mut Vec<f64>);
-    /// Duration of the brake pre-trajectory of `dof` (0 when none).
-    fn brake_duration(&self, dof: usize) -> f64;
     /// Time-optimal duration of each DOF on its own.
     fn independent_min_durations(&self) -> [f64; N];
     /// (min, t_min, max, t_max) of the position of each DOF, where the generator reports them.

@@ -49,10 +49,6 @@ impl<const N: usize> Sampled<N> for Trajectory<N> {
         out.extend(Trajectory::switching_times(self, dof));
     }
 
-    fn brake_duration(&self, dof: usize) -> f64 {
-        Trajectory::brake_duration(self, dof)
-    }
-
     fn independent_min_durations(&self) -> [f64; N] {
         Trajectory::independent_min_durations(self)
     }

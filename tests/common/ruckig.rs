@@ -71,10 +71,6 @@ impl<const N: usize> Sampled<N> for RuckigTrajectory<N> {
         out.extend(profile.t_sum.iter().map(|t| b + t));
     }
 
-    fn brake_duration(&self, dof: usize) -> f64 {
-        self.0.get_profiles()[0][dof].brake.duration
-    }
-
     fn independent_min_durations(&self) -> [f64; N] {
         let d = self.0.get_independent_min_durations();
         std::array::from_fn(|i| d[i])
