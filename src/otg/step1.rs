@@ -115,6 +115,20 @@ impl PositionProblem {
         }
     }
 
+    /// Tests: a move of `dp` from rest to rest under `lim` (final tolerance 1e-8).
+    #[cfg(test)]
+    pub fn rest_to_rest(dp: Real, lim: Limits) -> Self {
+        Self {
+            v0: 0.0,
+            a0: 0.0,
+            vf: 0.0,
+            af: 0.0,
+            dp,
+            lim,
+            p_tol: 1e-8,
+        }
+    }
+
     /// Head family: `(D, T, transition)` for sign `s`, turning acceleration `a1`, plateau `tp`.
     #[inline]
     pub fn head(&self, s: Real, a1: Real, tp: Real) -> (Real, Real, Real, Transition) {
@@ -1412,15 +1426,7 @@ mod tests {
 
     #[test]
     fn rest_to_rest_unit_limits() {
-        let pb = PositionProblem {
-            v0: 0.0,
-            a0: 0.0,
-            vf: 0.0,
-            af: 0.0,
-            dp: 1.0,
-            lim: unit(),
-            p_tol: 1e-8,
-        };
+        let pb = PositionProblem::rest_to_rest(1.0, unit());
         let s = step1(&pb).unwrap();
         assert!((s.t_min() - 3.174_802_103_9).abs() < 1e-9, "{}", s.t_min());
     }
@@ -1428,15 +1434,7 @@ mod tests {
     #[test]
     fn long_move_cruises() {
         // 0 → 10 with v = a = j = 1: 2 s up, 2 s down (2 units), cruise 8 s.
-        let pb = PositionProblem {
-            v0: 0.0,
-            a0: 0.0,
-            vf: 0.0,
-            af: 0.0,
-            dp: 10.0,
-            lim: unit(),
-            p_tol: 1e-8,
-        };
+        let pb = PositionProblem::rest_to_rest(10.0, unit());
         let s = step1(&pb).unwrap();
         assert!((s.t_min() - 12.0).abs() < 1e-12, "{}", s.t_min());
     }

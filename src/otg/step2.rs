@@ -638,21 +638,16 @@ mod tests {
 
     #[test]
     fn stretches_rest_to_rest() {
-        let pb = PositionProblem {
-            v0: 0.0,
-            a0: 0.0,
-            vf: 0.0,
-            af: 0.0,
-            dp: 1.0,
-            p_tol: 1e-8,
-            lim: Limits {
+        let pb = PositionProblem::rest_to_rest(
+            1.0,
+            Limits {
                 v_max: 1.0,
                 v_min: -1.0,
                 a_max: 1.0,
                 a_min: -1.0,
                 j_max: 1.0,
             },
-        };
+        );
         let s1 = step1(&pb).unwrap();
         for t in [3.2, 4.0, 10.0, 100.0] {
             let c = step2(&pb, &s1, t, &mut CalculationWork::default()).unwrap();

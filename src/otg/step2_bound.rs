@@ -231,15 +231,7 @@ mod tests {
             a_min: -10.0,
             j_max: 1.0,
         };
-        let mut pb = PositionProblem {
-            v0: 0.0,
-            a0: 0.0,
-            vf: 0.0,
-            af: 0.0,
-            dp: 1.0,
-            p_tol: 1e-8,
-            lim,
-        };
+        let mut pb = PositionProblem::rest_to_rest(1.0, lim);
         let t = 4.0 * 0.5_f64.powf(1.0 / 3.0);
         assert!(!infeasible(&pb, t));
         assert!(infeasible(&pb, t * (1.0 - 1e-4)));
