@@ -136,7 +136,8 @@ fn cubic_eval(c: &[Real; 4], x: Real) -> (Real, Real) {
 /// The roots of odd multiplicity (sign changes) of the cubic `c[0] + c[1] x + c[2] x² +
 /// c[3] x³` inside the open interval `(lo, hi)`, ascending, written to `out`; returns the
 /// count. Leading coefficients may vanish. Bounded: at most 3 monotone pieces, each with at
-/// most [`POLY_ITERATIONS`] safeguarded Newton steps.
+/// most [`POLY_ITERATIONS`] safeguarded Newton steps, started from the closed-form root of
+/// the piece ([`cubic_closed_form`]) so that one or two steps usually reach the resolution.
 pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
     let mut pts = [lo, 0.0, 0.0, hi];
     let mut n = 1;
@@ -158,7 +159,11 @@ pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real;
             out[count] = b;
             count += 1;
         } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
-            out[count] = safe_newton(c, a, b, fa);
+            // The piece lies between critical points: its root is the one of rank
+            // `#critical points ≤ a` among the real roots (they interlace).
+            let rank = crit[..nc].iter().filter(|&&x| x <= a).count();
+            let start = cubic_closed_form(c, rank);
+            out[count] = safe_newton(c, a, b, fa, fb, start);
             count += 1;
         }
         fa = fb;
@@ -166,15 +171,59 @@ pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real;
     count
 }
 
-/// A root of the cubic in `[a, b]`, monotone there with `f(a) = fa` and `f(b)` of opposite
-/// signs: Newton steps kept inside the shrinking bracket (from the secant point), bisection
-/// otherwise; stops at the resolution of `f64` relative to the bracket's scale (also for a root
-/// at or near zero), or as soon as `f(x)` is within the rounding noise of its evaluation.
-fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real) -> Real {
+/// The real root of rank `rank` (ascending from 0) of the cubic `c[0] + c[1] x + c[2] x² +
+/// c[3] x³` in closed form (the only one when there is one; Cardano with one real root, the
+/// trigonometric form with three, a quadratic or a line when `c[3] = 0`); possibly
+/// inaccurate (cancellation) or NaN: only a start for [`safe_newton`], which keeps the
+/// bracket.
+fn cubic_closed_form(c: &[Real; 4], rank: usize) -> Real {
+    if c[3] == 0.0 {
+        let (r, n) = quadratic_roots(c[2], c[1], c[0]);
+        return match n {
+            0 => Real::NAN,
+            1 => r[0],
+            _ => r[rank.min(1)],
+        };
+    }
+    // x = t − a/3 gives t³ + p·t + q = 0 with p = b − a²/3, q = 2a³/27 − ab/3 + d.
+    let (a, b, d) = (c[2] / c[3], c[1] / c[3], c[0] / c[3]);
+    let shift = a / 3.0;
+    let p = b - a * shift;
+    let q = 2.0 * shift * shift * shift - shift * b + d;
+    let (hp, hq) = (p / 3.0, 0.5 * q);
+    let disc = hq * hq + hp * hp * hp;
+    if disc > 0.0 {
+        // One real root: t = u − p/(3u) with u = ∛(−q/2 − sign(q)·√disc) (no cancellation).
+        let u = (-hq - disc.sqrt().copysign(hq)).cbrt();
+        let t = if u == 0.0 { 0.0 } else { u - hp / u };
+        return t - shift;
+    }
+    // Three real roots (p ≤ 0): t_k = 2r·cos((φ − 2πk)/3), r = √(−p/3), cos φ = −q/(2r³);
+    // k = 0, 1, 2 give the largest, the middle and the smallest.
+    let r = (-hp).sqrt();
+    let cos_phi = if r == 0.0 {
+        0.0
+    } else {
+        (-hq / (r * r * r)).clamp(-1.0, 1.0)
+    };
+    const TWO_PI_3: Real = 2.0 * core::f64::consts::PI / 3.0;
+    let k = 2 - rank.min(2);
+    2.0 * r * (cos_phi.acos() / 3.0 - TWO_PI_3 * k as Real).cos() - shift
+}
+
+/// A root of the cubic in `[a, b]`, monotone there with `f(a) = fa` and `f(b) = fb` of
+/// opposite signs: Newton steps kept inside the shrinking bracket (from `start` when it lies
+/// inside the bracket, else from the secant point), bisection otherwise; stops at the
+/// resolution of `f64` relative to the bracket's scale (also for a root at or near zero), or
+/// as soon as `f(x)` is within the rounding noise of its evaluation.
+fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real, fb: Real, start: Real) -> Real {
     let rising = fa < 0.0;
-    let (fb, _) = cubic_eval(c, b);
     let tol = 2.0 * Real::EPSILON * a.abs().max(b.abs());
-    let mut x = a - fa * (b - a) / (fb - fa);
+    let mut x = if start > a && start < b {
+        start
+    } else {
+        a - fa * (b - a) / (fb - fa)
+    };
     if !(x > a && x < b) {
         x = 0.5 * (a + b);
     }
@@ -282,6 +331,101 @@ mod tests {
         let c = [1.0 + 1e-7, -(2.0 + 1e-7), 1.0, 0.0];
         assert_eq!(cubic_roots_in(&c, 0.0, 2.0, &mut out), 2);
         assert!((out[0] - 1.0).abs() < 1e-8 && (out[1] - 1.0 - 1e-7).abs() < 1e-8);
+    }
+
+    /// The roots of `cubic_roots_in` with the secant start alone (the numerical path
+    /// before the closed-form start).
+    fn roots_by_secant(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
+        let mut pts = [lo, 0.0, 0.0, hi];
+        let mut n = 1;
+        let (crit, nc) = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
+        for &x in &crit[..nc] {
+            if x > lo && x < hi {
+                pts[n] = x;
+                n += 1;
+            }
+        }
+        pts[n] = hi;
+        n += 1;
+        let mut count = 0;
+        let (mut fa, _) = cubic_eval(c, lo);
+        for k in 1..n {
+            let (a, b) = (pts[k - 1], pts[k]);
+            let (fb, _) = cubic_eval(c, b);
+            if k < n - 1 && fb == 0.0 {
+                out[count] = b;
+                count += 1;
+            } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
+                out[count] = safe_newton(c, a, b, fa, fb, Real::NAN);
+                count += 1;
+            }
+            fa = fb;
+        }
+        count
+    }
+
+    #[test]
+    fn closed_form_start_gives_the_roots_of_the_secant_start() {
+        // Random cubics from random roots (some clustered, some leading coefficients tiny or
+        // zero): the same number of roots as the numerical path, each equal to it within a
+        // few ulp of the interval's scale or within the evaluation noise of the cubic.
+        let mut r = crate::math::SplitMix(29);
+        let mut roots = 0;
+        let mut three = 0;
+        for i in 0..20_000 {
+            let scale = [1e-3, 1.0, 1e3][i % 3];
+            let mut x = [0.0; 3];
+            for v in &mut x {
+                *v = scale * r.range([-2.0, 2.0]);
+            }
+            if i % 5 == 0 {
+                x[1] = x[0] + scale * 1e-6 * r.range([-1.0, 1.0]);
+            }
+            let k = r.range([-3.0, 3.0]);
+            let mut c = [
+                -k * x[0] * x[1] * x[2],
+                k * (x[0] * x[1] + x[1] * x[2] + x[0] * x[2]),
+                -k * (x[0] + x[1] + x[2]),
+                k,
+            ];
+            match i % 7 {
+                0 => c[3] = 0.0,
+                1 => c[3] *= 1e-9,
+                _ => {}
+            }
+            if i % 7 > 1 && i % 5 != 0 {
+                // Three distinct roots: the closed form gives each by its rank.
+                let mut sorted = x;
+                sorted.sort_by(Real::total_cmp);
+                for (rank, &e) in sorted.iter().enumerate() {
+                    let z = cubic_closed_form(&c, rank);
+                    assert!(
+                        (z - e).abs() <= 1e-6 * scale,
+                        "{c:?} rank {rank}: {z} vs {e}"
+                    );
+                }
+            }
+            let (lo, hi) = (scale * r.range([-3.0, 0.0]), scale * r.range([0.0, 3.0]));
+            let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+            let na = cubic_roots_in(&c, lo, hi, &mut a);
+            let nb = roots_by_secant(&c, lo, hi, &mut b);
+            assert_eq!(na, nb, "{c:?} on ({lo}, {hi}): {a:?} vs {b:?}");
+            three += usize::from(na == 3);
+            for (&ra, &rb) in a[..na].iter().zip(&b[..nb]) {
+                roots += 1;
+                let (fa, fb) = (cubic_eval(&c, ra).0, cubic_eval(&c, rb).0);
+                let ax = ra.abs().max(rb.abs());
+                let noise = 4.0
+                    * Real::EPSILON
+                    * (c[0].abs() + ax * (c[1].abs() + ax * (c[2].abs() + ax * c[3].abs())));
+                let close = (ra - rb).abs() <= 8.0 * Real::EPSILON * lo.abs().max(hi.abs());
+                assert!(
+                    close || (fa.abs() <= noise && fb.abs() <= noise),
+                    "{c:?} on ({lo}, {hi}): {ra} vs {rb} ({fa} / {fb}, noise {noise})"
+                );
+            }
+        }
+        assert!(roots > 20_000 && three > 500, "{roots} {three}");
     }
 
     #[test]

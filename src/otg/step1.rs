@@ -497,6 +497,33 @@ fn monotone_sign(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> Real {
     }
 }
 
+/// `+1` / `-1` for `x` positive / negative, `0` for zero (NaN: `0`).
+#[inline]
+fn sign_of(x: Real) -> Real {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The sign of `D'` at `x` inside a smooth piece with half slopes `(h1, h2)`, `0` where it is
+/// not clear of the rounding of its two terms (or a peak acceleration vanishes).
+#[inline]
+fn slope_sign(h1: &HalfSlope, h2: &HalfSlope, x: Real) -> Real {
+    let u1 = (h1.w0 + h1.w1 * x).max(0.0).sqrt();
+    let u2 = (h2.w0 + h2.w1 * x).max(0.0).sqrt();
+    let (t1, t2) = (h1.numerator(x) / u1, h2.numerator(x) / u2);
+    let sum = t1 + t2;
+    if sum.abs() > 1e-9 * (t1.abs() + t2.abs()) {
+        sign_of(sum)
+    } else {
+        0.0
+    }
+}
+
 impl HalfSlope {
     /// Lower and upper bounds of `N/u` on `(lo, hi)` (possibly infinite, or NaN when `0/0`;
     /// NaN fails every comparison, so it proves nothing).
@@ -634,15 +661,15 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     }
 
     // Roots of D(vp) = Δp, piece by piece. A piece on which interval bounds of the closed-form
-    // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of one direction
-    // are merged into one run with at most one root, and only the run's ends are evaluated.
-    // Any other piece is split at the stationary points of D (closed form, see
-    // [`PositionProblem::stationary_points`]) into monotone sub-intervals. Each monotone
-    // interval with a sign change holds exactly one root, found by one bounded Brent (D is
-    // continuous across breakpoints). Two roots close together (a narrow dip) lie on both
-    // sides of the stationary point between them.
-    let mut xa = pts[0];
-    let mut ga = d_lo - dp;
+    // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of
+    // one direction are merged into one run with at most one root. Any other piece is split at
+    // the stationary points of D (closed form, see [`PositionProblem::stationary_points`])
+    // into monotone sub-intervals, whose direction is the sign of the closed-form slope at
+    // their middle ([`slope_sign`]). Each monotone interval with a sign change holds exactly
+    // one root, found by one bounded Brent (D is continuous across breakpoints). Two roots
+    // close together (a narrow dip) lie on both sides of the stationary point between them.
+    // An interval on which D moves away from Δp holds no root and keeps the sign of D − Δp,
+    // so its right end is not evaluated (only when a later interval needs it for a bracket).
     let root = |s: &mut Step1, x: Real| {
         let (lx, lt) = last.get();
         let t = if lx == x { lt } else { pb.eval(x).1 };
@@ -653,23 +680,35 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             duration: t,
         });
     };
-    // One monotone interval [xa, xb]: evaluates its right end, adds its root, moves on.
-    let step = |s: &mut Step1, xa: &mut Real, ga: &mut Real, xb: Real| {
+    // The left end of the next interval: `(x, D − Δp or NaN when not evaluated, its sign)`.
+    let mut at = (pts[0], d_lo - dp, sign_of(d_lo - dp));
+    // One monotone interval [at.0, xb] of direction `dir` (0: unknown): adds its root and moves
+    // on.
+    let step = |s: &mut Step1, at: &mut (Real, Real, Real), xb: Real, dir: Real| {
+        let (xa, ga, sa) = *at;
+        if xb != l.v_max && sa * dir > 0.0 {
+            *at = (xb, Real::NAN, sa);
+            return;
+        }
         let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
         if gb == 0.0 {
             root(s, xb);
-        } else if (*ga < 0.0 && gb > 0.0) || (*ga > 0.0 && gb < 0.0) {
-            root(s, brent(g, *xa, xb, *ga, gb));
+        } else if sa * gb < 0.0 {
+            let ga = if ga.is_nan() { g(xa) } else { ga };
+            if ga == 0.0 {
+                root(s, xa);
+            } else if (ga < 0.0) != (gb < 0.0) {
+                root(s, brent(g, xa, xb, ga, gb));
+            }
         }
-        *xa = xb;
-        *ga = gb;
+        *at = (xb, gb, sign_of(gb));
     };
-    if ga == 0.0 {
-        root(&mut s, xa);
+    if at.1 == 0.0 {
+        root(&mut s, at.0);
     }
-    // The pending monotone run is [xa, run_end] with direction run_sign (0: none pending).
+    // The pending monotone run ends at run_end with direction run_sign (0: none pending).
     let mut run_sign = 0.0;
-    let mut run_end = xa;
+    let mut run_end = at.0;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
         if hi <= lo {
@@ -683,7 +722,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             continue;
         }
         if run_sign != 0.0 {
-            step(&mut s, &mut xa, &mut ga, run_end);
+            step(&mut s, &mut at, run_end, run_sign);
         }
         if sign != 0.0 {
             run_sign = sign;
@@ -694,12 +733,14 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         let mut sp = [0.0; 3];
         let ns = stationary_points((h1, h2), lo, hi, &mut sp);
         for i in 0..=ns {
-            step(&mut s, &mut xa, &mut ga, if i < ns { sp[i] } else { hi });
+            let xb = if i < ns { sp[i] } else { hi };
+            let dir = slope_sign(&h1, &h2, 0.5 * (at.0 + xb));
+            step(&mut s, &mut at, xb, dir);
         }
         run_end = hi;
     }
     if run_sign != 0.0 {
-        step(&mut s, &mut xa, &mut ga, run_end);
+        step(&mut s, &mut at, run_end, run_sign);
     }
 
     // Profiles whose acceleration turns without passing through zero.
