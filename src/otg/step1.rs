@@ -21,7 +21,7 @@
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
-use super::roots::{brent, cubic_roots_in, quadratic_roots};
+use super::roots::{MAX_ITERATIONS, brent, cubic_roots_in, quadratic_roots};
 use super::transition::{Transition, transition};
 use crate::Real;
 
@@ -380,13 +380,6 @@ impl HalfSlope {
     fn numerator(&self, x: Real) -> Real {
         self.n0 + self.n1 * x
     }
-
-    /// The slope `dD_half/dvp` at `x`.
-    #[cfg(test)]
-    pub fn slope(&self, x: Real, jm: Real) -> Real {
-        let u = (self.w0 + self.w1 * x).max(0.0).sqrt();
-        self.numerator(x) / (jm * u)
-    }
 }
 
 impl PositionProblem {
@@ -403,8 +396,60 @@ impl PositionProblem {
     /// `dD/dvp` at `vp` (inside a smooth piece).
     #[cfg(test)]
     pub fn slope(&self, vp: Real) -> Real {
+        self.slope_at(vp)
+    }
+
+    /// `dD/dvp` at `vp` from the closed-form half slopes (one-sided at a breakpoint;
+    /// infinite or NaN where a peak acceleration vanishes).
+    #[inline]
+    fn slope_at(&self, vp: Real) -> Real {
         let (h1, h2) = self.half_slopes(vp);
-        h1.slope(vp, self.lim.j_max) + h2.slope(vp, self.lim.j_max)
+        let u1 = (h1.w0 + h1.w1 * vp).max(0.0).sqrt();
+        let u2 = (h2.w0 + h2.w1 * vp).max(0.0).sqrt();
+        (h1.numerator(vp) / u1 + h2.numerator(vp) / u2) / self.lim.j_max
+    }
+
+    /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
+    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: Newton steps with the
+    /// closed-form slope ([`HalfSlope`]; `D` is smooth on each piece and continuous across
+    /// breakpoints), kept inside the shrinking bracket (bisection otherwise), from the secant
+    /// point. It stops when `D − Δp` is within the rounding of its evaluation, or when the
+    /// step or the bracket reaches the resolution of `vp`; at most [`MAX_ITERATIONS`]
+    /// evaluations. The returned point is the last evaluated one (its duration comes along).
+    pub fn peak_root(&self, mut a: Real, mut b: Real, ga: Real, gb: Real) -> (Real, Real) {
+        let rising = ga < 0.0;
+        let mut x = a - ga * (b - a) / (gb - ga);
+        if !(x > a && x < b) {
+            x = 0.5 * (a + b);
+        }
+        let mut t = Real::NAN;
+        for _ in 0..MAX_ITERATIONS {
+            let (h1, h2) = self.halves(x);
+            let f = h1.displacement + h2.displacement - self.dp;
+            t = h1.duration + h2.duration;
+            let noise =
+                Real::EPSILON * (h1.displacement.abs() + h2.displacement.abs() + self.dp.abs());
+            if f.abs() <= noise {
+                return (x, t);
+            }
+            if (f < 0.0) == rising {
+                a = x;
+            } else {
+                b = x;
+            }
+            let newton = x - f / self.slope_at(x);
+            let next = if newton > a && newton < b {
+                newton
+            } else {
+                0.5 * (a + b)
+            };
+            let tol = 2.0 * Real::EPSILON * x.abs();
+            if (next - x).abs() <= tol || b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
+                return (x, t);
+            }
+            x = next;
+        }
+        (x, t)
     }
 
     /// The stationary points of `D` inside the smooth piece `(lo, hi)` (no breakpoint inside),
@@ -698,7 +743,9 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             if ga == 0.0 {
                 root(s, xa);
             } else if (ga < 0.0) != (gb < 0.0) {
-                root(s, brent(g, xa, xb, ga, gb));
+                let (x, t) = pb.peak_root(xa, xb, ga, gb);
+                last.set((x, t));
+                root(s, x);
             }
         }
         *at = (xb, gb, sign_of(gb));
@@ -1199,6 +1246,48 @@ mod tests {
             }
         }
         assert!(checked > 6000);
+    }
+
+    #[test]
+    fn peak_root_gives_the_roots_of_brent() {
+        // On every monotone run with a sign change (pieces whose slope bounds show one sign),
+        // the Newton root with the closed-form slope equals Brent's root to a few ulp of the
+        // bracket, or within the rounding of D − Δp; its duration is T at that point.
+        let mut r = crate::math::SplitMix(31);
+        let mut roots = 0;
+        for _ in 0..3000 {
+            let mut pb = random_problem(&mut r);
+            pb.dp *= 0.3;
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for k in 0..n - 1 {
+                let (lo, hi) = (pts[k], pts[k + 1]);
+                let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+                if monotone_sign(&h1, &h2, lo, hi) == 0.0 {
+                    continue;
+                }
+                let g = |x: Real| pb.eval(x).0 - pb.dp;
+                let (ga, gb) = (g(lo), g(hi));
+                if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
+                    continue;
+                }
+                roots += 1;
+                let xb = brent(g, lo, hi, ga, gb);
+                let (xn, tn) = pb.peak_root(lo, hi, ga, gb);
+                assert_eq!(tn, pb.eval(xn).1);
+                let (d, _) = pb.eval(xn);
+                let (h1, h2) = pb.halves(xn);
+                let noise = 4.0
+                    * Real::EPSILON
+                    * (h1.displacement.abs() + h2.displacement.abs() + pb.dp.abs());
+                assert!(
+                    (xn - xb).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
+                        || (d - pb.dp).abs() <= noise,
+                    "{pb:?} on [{lo}, {hi}]: Newton {xn}, Brent {xb}"
+                );
+            }
+        }
+        assert!(roots > 1000, "{roots}");
     }
 
     #[test]
