@@ -413,29 +413,37 @@ impl PositionProblem {
     /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: Newton steps with the
     /// closed-form slope ([`HalfSlope`]; `D` is smooth on each piece and continuous across
     /// breakpoints), kept inside the shrinking bracket (bisection otherwise), from the secant
-    /// point. It stops when `D − Δp` is within the rounding of its evaluation, or when the
-    /// step or the bracket reaches the resolution of `vp`; at most [`MAX_ITERATIONS`]
+    /// point. It stops when `D − Δp` is within the rounding of its evaluation, when the
+    /// bracket reaches the resolution of `vp`, or when the step does and `D − Δp` is within
+    /// 64 times that rounding (a tiny step with a larger residual bisects); at most [`MAX_ITERATIONS`]
     /// evaluations. The returned point is the last evaluated one (its duration comes along).
     pub fn peak_root(&self, mut a: Real, mut b: Real, ga: Real, gb: Real) -> (Real, Real) {
         let rising = ga < 0.0;
+        let (mut fa, mut fb) = (ga, gb);
         let mut x = a - ga * (b - a) / (gb - ga);
         if !(x > a && x < b) {
             x = 0.5 * (a + b);
         }
-        let mut t = Real::NAN;
+        // The evaluated point of smallest residual `(|D − Δp|, vp, T)`: where `D` is steep
+        // (near a vanishing peak acceleration it grows like a square root), the two sides
+        // of the sign change can differ by more than the rounding.
+        let mut best = (Real::INFINITY, x, Real::NAN);
         for _ in 0..MAX_ITERATIONS {
             let (h1, h2) = self.halves(x);
             let f = h1.displacement + h2.displacement - self.dp;
-            t = h1.duration + h2.duration;
+            let t = h1.duration + h2.duration;
+            if f.abs() < best.0 {
+                best = (f.abs(), x, t);
+            }
             let noise =
                 Real::EPSILON * (h1.displacement.abs() + h2.displacement.abs() + self.dp.abs());
             if f.abs() <= noise {
                 return (x, t);
             }
             if (f < 0.0) == rising {
-                a = x;
+                (a, fa) = (x, f);
             } else {
-                b = x;
+                (b, fb) = (x, f);
             }
             let newton = x - f / self.slope_at(x);
             let next = if newton > a && newton < b {
@@ -443,13 +451,31 @@ impl PositionProblem {
             } else {
                 0.5 * (a + b)
             };
-            let tol = 2.0 * Real::EPSILON * x.abs();
-            if (next - x).abs() <= tol || b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
-                return (x, t);
+            if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
+                break;
             }
-            x = next;
+            if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
+                // A step below the resolution: converged when D − Δp is near its rounding;
+                // otherwise the slope is huge (a peak acceleration near zero: high case 36601
+                // of the 1 M run), so bisect.
+                if f.abs() <= 64.0 * noise {
+                    return (x, t);
+                }
+                x = 0.5 * (a + b);
+            } else {
+                x = next;
+            }
         }
-        (x, t)
+        // A bracket end never evaluated here (an end of the interval) may be closer.
+        let (xe, fe) = if fa.abs() < fb.abs() {
+            (a, fa)
+        } else {
+            (b, fb)
+        };
+        if fe.abs() < best.0 {
+            return (xe, self.eval(xe).1);
+        }
+        (best.1, best.2)
     }
 
     /// The stationary points of `D` inside the smooth piece `(lo, hi)` (no breakpoint inside),
@@ -1246,6 +1272,40 @@ mod tests {
             }
         }
         assert!(checked > 6000);
+    }
+
+    /// High case 36601 of the 1 M run (session 5, DOF 0): two roots of `D` next to
+    /// `vp = v0`, where half 1's peak acceleration vanishes and `D` grows like a square root;
+    /// Newton's steps there fell below the resolution of `vp` while `D − Δp` was still 1e-8,
+    /// and both candidates (the time-optimal one among them) failed `check`.
+    #[test]
+    fn peak_root_near_a_vanishing_peak_acceleration() {
+        let lim = Limits {
+            v_max: 24863.56294809988,
+            v_min: -24863.56294809988,
+            a_max: 24863.56294809988,
+            a_min: -24863.56294809988,
+            j_max: 12431.78147404994,
+        };
+        let pb = PositionProblem {
+            v0: -21099.117581132574,
+            a0: 0.0,
+            vf: 4118.140395560058,
+            af: 0.0,
+            dp: -24197.329745046067,
+            lim,
+            p_tol: 1e-8 + 1e-12 * 20295.816704965084,
+        };
+        let s = step1(&pb).expect("step 1");
+        let peaks = s.candidates[..s.count]
+            .iter()
+            .filter(|c| c.family == Family::Peak && c.tc == 0.0)
+            .count();
+        assert_eq!(peaks, 3, "{:?}", &s.candidates[..s.count]);
+        for c in &s.candidates[..s.count] {
+            assert!(check(&pb, c), "{c:?}");
+        }
+        assert!((s.t_min() - 2.84906).abs() < 1e-5, "{}", s.t_min());
     }
 
     #[test]
