@@ -21,7 +21,7 @@
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
-use super::roots::{brent, cubic_roots_in, quadratic_roots};
+use super::roots::{MAX_ITERATIONS, brent, cubic_roots_in, quadratic_roots};
 use super::transition::{Transition, transition};
 use crate::Real;
 
@@ -380,13 +380,6 @@ impl HalfSlope {
     fn numerator(&self, x: Real) -> Real {
         self.n0 + self.n1 * x
     }
-
-    /// The slope `dD_half/dvp` at `x`.
-    #[cfg(test)]
-    pub fn slope(&self, x: Real, jm: Real) -> Real {
-        let u = (self.w0 + self.w1 * x).max(0.0).sqrt();
-        self.numerator(x) / (jm * u)
-    }
 }
 
 impl PositionProblem {
@@ -403,8 +396,86 @@ impl PositionProblem {
     /// `dD/dvp` at `vp` (inside a smooth piece).
     #[cfg(test)]
     pub fn slope(&self, vp: Real) -> Real {
+        self.slope_at(vp)
+    }
+
+    /// `dD/dvp` at `vp` from the closed-form half slopes (one-sided at a breakpoint;
+    /// infinite or NaN where a peak acceleration vanishes).
+    #[inline]
+    fn slope_at(&self, vp: Real) -> Real {
         let (h1, h2) = self.half_slopes(vp);
-        h1.slope(vp, self.lim.j_max) + h2.slope(vp, self.lim.j_max)
+        let u1 = (h1.w0 + h1.w1 * vp).max(0.0).sqrt();
+        let u2 = (h2.w0 + h2.w1 * vp).max(0.0).sqrt();
+        (h1.numerator(vp) / u1 + h2.numerator(vp) / u2) / self.lim.j_max
+    }
+
+    /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
+    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: Newton steps with the
+    /// closed-form slope ([`HalfSlope`]; `D` is smooth on each piece and continuous across
+    /// breakpoints), kept inside the shrinking bracket (bisection otherwise), from the secant
+    /// point. It stops when `D − Δp` is within the rounding of its evaluation, when the
+    /// bracket reaches the resolution of `vp`, or when the step does and `D − Δp` is within
+    /// 64 times that rounding (a tiny step with a larger residual bisects); at most [`MAX_ITERATIONS`]
+    /// evaluations. The returned point is the last evaluated one (its duration comes along).
+    pub fn peak_root(&self, mut a: Real, mut b: Real, ga: Real, gb: Real) -> (Real, Real) {
+        let rising = ga < 0.0;
+        let (mut fa, mut fb) = (ga, gb);
+        let mut x = a - ga * (b - a) / (gb - ga);
+        if !(x > a && x < b) {
+            x = 0.5 * (a + b);
+        }
+        // The evaluated point of smallest residual `(|D − Δp|, vp, T)`: where `D` is steep
+        // (near a vanishing peak acceleration it grows like a square root), the two sides
+        // of the sign change can differ by more than the rounding.
+        let mut best = (Real::INFINITY, x, Real::NAN);
+        for _ in 0..MAX_ITERATIONS {
+            let (h1, h2) = self.halves(x);
+            let f = h1.displacement + h2.displacement - self.dp;
+            let t = h1.duration + h2.duration;
+            if f.abs() < best.0 {
+                best = (f.abs(), x, t);
+            }
+            let noise =
+                Real::EPSILON * (h1.displacement.abs() + h2.displacement.abs() + self.dp.abs());
+            if f.abs() <= noise {
+                return (x, t);
+            }
+            if (f < 0.0) == rising {
+                (a, fa) = (x, f);
+            } else {
+                (b, fb) = (x, f);
+            }
+            let newton = x - f / self.slope_at(x);
+            let next = if newton > a && newton < b {
+                newton
+            } else {
+                0.5 * (a + b)
+            };
+            if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
+                break;
+            }
+            if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
+                // A step below the resolution: converged when D − Δp is near its rounding;
+                // otherwise the slope is huge (a peak acceleration near zero: high case 36601
+                // of the 1 M run), so bisect.
+                if f.abs() <= 64.0 * noise {
+                    return (x, t);
+                }
+                x = 0.5 * (a + b);
+            } else {
+                x = next;
+            }
+        }
+        // A bracket end never evaluated here (an end of the interval) may be closer.
+        let (xe, fe) = if fa.abs() < fb.abs() {
+            (a, fa)
+        } else {
+            (b, fb)
+        };
+        if fe.abs() < best.0 {
+            return (xe, self.eval(xe).1);
+        }
+        (best.1, best.2)
     }
 
     /// The stationary points of `D` inside the smooth piece `(lo, hi)` (no breakpoint inside),
@@ -492,6 +563,33 @@ fn monotone_sign(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> Real {
         1.0
     } else if u1 + u2 < 0.0 {
         -1.0
+    } else {
+        0.0
+    }
+}
+
+/// `+1` / `-1` for `x` positive / negative, `0` for zero (NaN: `0`).
+#[inline]
+fn sign_of(x: Real) -> Real {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The sign of `D'` at `x` inside a smooth piece with half slopes `(h1, h2)`, `0` where it is
+/// not clear of the rounding of its two terms (or a peak acceleration vanishes).
+#[inline]
+fn slope_sign(h1: &HalfSlope, h2: &HalfSlope, x: Real) -> Real {
+    let u1 = (h1.w0 + h1.w1 * x).max(0.0).sqrt();
+    let u2 = (h2.w0 + h2.w1 * x).max(0.0).sqrt();
+    let (t1, t2) = (h1.numerator(x) / u1, h2.numerator(x) / u2);
+    let sum = t1 + t2;
+    if sum.abs() > 1e-9 * (t1.abs() + t2.abs()) {
+        sign_of(sum)
     } else {
         0.0
     }
@@ -634,15 +732,15 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     }
 
     // Roots of D(vp) = Δp, piece by piece. A piece on which interval bounds of the closed-form
-    // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of one direction
-    // are merged into one run with at most one root, and only the run's ends are evaluated.
-    // Any other piece is split at the stationary points of D (closed form, see
-    // [`PositionProblem::stationary_points`]) into monotone sub-intervals. Each monotone
-    // interval with a sign change holds exactly one root, found by one bounded Brent (D is
-    // continuous across breakpoints). Two roots close together (a narrow dip) lie on both
-    // sides of the stationary point between them.
-    let mut xa = pts[0];
-    let mut ga = d_lo - dp;
+    // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of
+    // one direction are merged into one run with at most one root. Any other piece is split at
+    // the stationary points of D (closed form, see [`PositionProblem::stationary_points`])
+    // into monotone sub-intervals, whose direction is the sign of the closed-form slope at
+    // their middle ([`slope_sign`]). Each monotone interval with a sign change holds exactly
+    // one root, found by one bounded Brent (D is continuous across breakpoints). Two roots
+    // close together (a narrow dip) lie on both sides of the stationary point between them.
+    // An interval on which D moves away from Δp holds no root and keeps the sign of D − Δp,
+    // so its right end is not evaluated (only when a later interval needs it for a bracket).
     let root = |s: &mut Step1, x: Real| {
         let (lx, lt) = last.get();
         let t = if lx == x { lt } else { pb.eval(x).1 };
@@ -653,23 +751,37 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             duration: t,
         });
     };
-    // One monotone interval [xa, xb]: evaluates its right end, adds its root, moves on.
-    let step = |s: &mut Step1, xa: &mut Real, ga: &mut Real, xb: Real| {
+    // The left end of the next interval: `(x, D − Δp or NaN when not evaluated, its sign)`.
+    let mut at = (pts[0], d_lo - dp, sign_of(d_lo - dp));
+    // One monotone interval [at.0, xb] of direction `dir` (0: unknown): adds its root and moves
+    // on.
+    let step = |s: &mut Step1, at: &mut (Real, Real, Real), xb: Real, dir: Real| {
+        let (xa, ga, sa) = *at;
+        if xb != l.v_max && sa * dir > 0.0 {
+            *at = (xb, Real::NAN, sa);
+            return;
+        }
         let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
         if gb == 0.0 {
             root(s, xb);
-        } else if (*ga < 0.0 && gb > 0.0) || (*ga > 0.0 && gb < 0.0) {
-            root(s, brent(g, *xa, xb, *ga, gb));
+        } else if sa * gb < 0.0 {
+            let ga = if ga.is_nan() { g(xa) } else { ga };
+            if ga == 0.0 {
+                root(s, xa);
+            } else if (ga < 0.0) != (gb < 0.0) {
+                let (x, t) = pb.peak_root(xa, xb, ga, gb);
+                last.set((x, t));
+                root(s, x);
+            }
         }
-        *xa = xb;
-        *ga = gb;
+        *at = (xb, gb, sign_of(gb));
     };
-    if ga == 0.0 {
-        root(&mut s, xa);
+    if at.1 == 0.0 {
+        root(&mut s, at.0);
     }
-    // The pending monotone run is [xa, run_end] with direction run_sign (0: none pending).
+    // The pending monotone run ends at run_end with direction run_sign (0: none pending).
     let mut run_sign = 0.0;
-    let mut run_end = xa;
+    let mut run_end = at.0;
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
         if hi <= lo {
@@ -683,7 +795,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             continue;
         }
         if run_sign != 0.0 {
-            step(&mut s, &mut xa, &mut ga, run_end);
+            step(&mut s, &mut at, run_end, run_sign);
         }
         if sign != 0.0 {
             run_sign = sign;
@@ -694,12 +806,14 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         let mut sp = [0.0; 3];
         let ns = stationary_points((h1, h2), lo, hi, &mut sp);
         for i in 0..=ns {
-            step(&mut s, &mut xa, &mut ga, if i < ns { sp[i] } else { hi });
+            let xb = if i < ns { sp[i] } else { hi };
+            let dir = slope_sign(&h1, &h2, 0.5 * (at.0 + xb));
+            step(&mut s, &mut at, xb, dir);
         }
         run_end = hi;
     }
     if run_sign != 0.0 {
-        step(&mut s, &mut xa, &mut ga, run_end);
+        step(&mut s, &mut at, run_end, run_sign);
     }
 
     // Profiles whose acceleration turns without passing through zero.
@@ -1158,6 +1272,82 @@ mod tests {
             }
         }
         assert!(checked > 6000);
+    }
+
+    /// High case 36601 of the 1 M run (session 5, DOF 0): two roots of `D` next to
+    /// `vp = v0`, where half 1's peak acceleration vanishes and `D` grows like a square root;
+    /// Newton's steps there fell below the resolution of `vp` while `D − Δp` was still 1e-8,
+    /// and both candidates (the time-optimal one among them) failed `check`.
+    #[test]
+    fn peak_root_near_a_vanishing_peak_acceleration() {
+        let lim = Limits {
+            v_max: 24863.56294809988,
+            v_min: -24863.56294809988,
+            a_max: 24863.56294809988,
+            a_min: -24863.56294809988,
+            j_max: 12431.78147404994,
+        };
+        let pb = PositionProblem {
+            v0: -21099.117581132574,
+            a0: 0.0,
+            vf: 4118.140395560058,
+            af: 0.0,
+            dp: -24197.329745046067,
+            lim,
+            p_tol: 1e-8 + 1e-12 * 20295.816704965084,
+        };
+        let s = step1(&pb).expect("step 1");
+        let peaks = s.candidates[..s.count]
+            .iter()
+            .filter(|c| c.family == Family::Peak && c.tc == 0.0)
+            .count();
+        assert_eq!(peaks, 3, "{:?}", &s.candidates[..s.count]);
+        for c in &s.candidates[..s.count] {
+            assert!(check(&pb, c), "{c:?}");
+        }
+        assert!((s.t_min() - 2.84906).abs() < 1e-5, "{}", s.t_min());
+    }
+
+    #[test]
+    fn peak_root_gives_the_roots_of_brent() {
+        // On every monotone run with a sign change (pieces whose slope bounds show one sign),
+        // the Newton root with the closed-form slope equals Brent's root to a few ulp of the
+        // bracket, or within the rounding of D − Δp; its duration is T at that point.
+        let mut r = crate::math::SplitMix(31);
+        let mut roots = 0;
+        for _ in 0..3000 {
+            let mut pb = random_problem(&mut r);
+            pb.dp *= 0.3;
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for k in 0..n - 1 {
+                let (lo, hi) = (pts[k], pts[k + 1]);
+                let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+                if monotone_sign(&h1, &h2, lo, hi) == 0.0 {
+                    continue;
+                }
+                let g = |x: Real| pb.eval(x).0 - pb.dp;
+                let (ga, gb) = (g(lo), g(hi));
+                if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
+                    continue;
+                }
+                roots += 1;
+                let xb = brent(g, lo, hi, ga, gb);
+                let (xn, tn) = pb.peak_root(lo, hi, ga, gb);
+                assert_eq!(tn, pb.eval(xn).1);
+                let (d, _) = pb.eval(xn);
+                let (h1, h2) = pb.halves(xn);
+                let noise = 4.0
+                    * Real::EPSILON
+                    * (h1.displacement.abs() + h2.displacement.abs() + pb.dp.abs());
+                assert!(
+                    (xn - xb).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
+                        || (d - pb.dp).abs() <= noise,
+                    "{pb:?} on [{lo}, {hi}]: Newton {xn}, Brent {xb}"
+                );
+            }
+        }
+        assert!(roots > 1000, "{roots}");
     }
 
     #[test]
