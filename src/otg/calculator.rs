@@ -1,11 +1,12 @@
 //! The calculator: brake, step 1 for every DOF, synchronization, step 2, phase
 //! synchronization, checks and the fallback. Fixed-size, no heap.
 
+use super::blocked::Gaps;
 use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
 use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
-use super::step2::{self, missed_root, step2};
+use super::step2::{missed_root, step2};
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
 use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
@@ -30,8 +31,9 @@ pub struct CalculationWork {
     pub durations_tried: u32,
     /// Step-2 solves (a profile of a prescribed duration), all DOFs.
     pub step2: u32,
-    /// Step-2 solves ended by the closed-form infeasibility bound (`step2_bound`), before
-    /// any search.
+    /// Durations skipped for a DOF without a step-2 solve because they lie in one of its
+    /// blocked gaps (shown by the closed-form bound of `step2_bound`, or by an earlier step-2
+    /// failure in the same gap; `blocked.rs`).
     pub step2_infeasible: u32,
     /// Step-2 solves that needed the sampled search of the peak family.
     pub step2_grid: u32,
@@ -39,8 +41,13 @@ pub struct CalculationWork {
     pub step2_turn: u32,
     /// Step-2 solves that needed the alternating-family search.
     pub step2_alternating: u32,
-    /// Searches for a blocked interval step 1 missed (step 2's failure path).
+    /// Searches for a root step 1 missed: the safety net, run only when step 2 fails where a
+    /// profile is known to exist (a step-1 candidate's duration, one above them all, or a gap
+    /// where step 2 already found one); unreached on the test families.
     pub missed_root: u32,
+    /// Gaps between a DOF's candidate durations shown blocked by step 2's failure (the ones
+    /// the closed-form bound did not show are counted in `step2_infeasible`).
+    pub gaps_blocked: u32,
 }
 
 /// Synchronization tries per DOF beyond the first: every try moves to a larger candidate
@@ -64,6 +71,8 @@ struct DofPlan {
     brake: Real,
     t_min: Real,
     sync: bool,
+    /// What is known about the gaps between the DOF's candidate durations (`blocked.rs`).
+    gaps: Gaps,
     /// A zero-cruise profile step 1 missed (the end of a blocked interval), found when step 2
     /// failed at a synchronized duration inside that interval.
     missed: Option<Candidate>,
@@ -149,8 +158,29 @@ fn brake_to_rest(p0: Real, v0: Real, a0: Real, lim: &Limits) -> Profile {
 }
 
 /// The smallest duration `> after` among the synchronized DOFs' step-1 candidate durations
-/// and blocked-interval ends (each a duration at which that DOF surely has a profile).
-fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<Real> {
+/// (each a duration at which that DOF surely has a profile), skipping every duration inside
+/// a gap already known blocked for some synchronized DOF (such a gap is jumped over whole).
+fn next_candidate<const N: usize>(plans: &[DofPlan; N], mut after: Real) -> Option<Real> {
+    // Every jump passes at least one candidate duration: bounded by their number.
+    for _ in 0..N * (super::step1::MAX_CANDIDATES + 2) {
+        let t = smallest_candidate(plans, after)?;
+        let mut end: Option<Real> = None;
+        for d in plans.iter().filter(|d| d.sync && d.s1.is_some()) {
+            if let Some(e) = d.gaps.known_blocked_end(t - d.brake) {
+                end = Some(end.map_or(e + d.brake, |x: Real| x.max(e + d.brake)));
+            }
+        }
+        match end {
+            // The next try is the blocked gap's end (a candidate) or beyond.
+            Some(e) => after = e - 2e-12 * (1.0 + e.abs()),
+            None => return Some(t),
+        }
+    }
+    None
+}
+
+/// The smallest candidate duration `> after` of the synchronized DOFs, unfiltered.
+fn smallest_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<Real> {
     let mut best = Real::INFINITY;
     let eps = 1e-12 * (1.0 + after.abs());
     for d in plans.iter().filter(|d| d.sync) {
@@ -169,12 +199,6 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
                     best = t;
                 }
             }
-            for k in 0..s.blocked_count {
-                let t = s.blocked[k].1 + d.brake;
-                if t > after + eps && t < best {
-                    best = t;
-                }
-            }
         }
         if let Some(c) = &d.missed {
             let t = c.duration + d.brake;
@@ -186,13 +210,27 @@ fn next_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Option<R
     best.is_finite().then_some(best)
 }
 
-/// Whether DOF `d` surely has no profile of duration `t` (with brake): the closed-form bound
-/// of [`step2::shown_infeasible`], never for its own minimal duration.
-fn shown_infeasible(d: &DofPlan, t: Real) -> bool {
-    let own = t - d.t_min <= 1e-12 * (1.0 + t);
+/// Whether DOF `d` surely has no profile of duration `t` (with brake): `t` lies in one of its
+/// blocked gaps (the closed-form bound is evaluated once per gap, when first needed).
+fn shown_infeasible(d: &mut DofPlan, t: Real) -> bool {
     match (&d.problem, &d.s1) {
-        (Some(pb), Some(s1)) if !own => step2::shown_infeasible(pb, s1, t - d.brake),
+        (Some(pb), Some(_)) => d.gaps.blocked(pb, t - d.brake),
         _ => false,
+    }
+}
+
+/// The missed-root search of DOF `d` after step 2 failed at `t` (without brake) where a
+/// profile is known to exist, unless an earlier search already answered for `t`.
+fn safety_net(d: &mut DofPlan, t: Real, work: &mut CalculationWork) {
+    let answered = match (d.missed_after, &d.missed) {
+        (Some(_), None) => true,
+        (Some(_), Some(c)) => c.duration > t + 1e-12 * (1.0 + t),
+        (None, _) => false,
+    };
+    if let (Some(pb), false) = (&d.problem, answered) {
+        work.missed_root += 1;
+        d.missed = missed_root(pb, t);
+        d.missed_after = Some(t);
     }
 }
 
@@ -296,8 +334,11 @@ pub(crate) fn calculate<const N: usize>(
             };
             d.problem = Some(pb);
             d.s1 = step1(&pb);
-            match d.s1 {
-                Some(s) => d.t_min = d.brake + s.t_min(),
+            match &d.s1 {
+                Some(s) => {
+                    d.t_min = d.brake + s.t_min();
+                    d.gaps = Gaps::new(&pb, s);
+                }
                 None => fallback = Some(FallbackKind::Brake),
             }
         } else {
@@ -315,8 +356,8 @@ pub(crate) fn calculate<const N: usize>(
 
     // The synchronized duration: the smallest duration ≥ every minimal duration for which
     // every synchronized DOF has a profile. Tried in increasing order: the largest minimal
-    // duration, then the step-1 candidate durations and blocked-interval ends above it
-    // (at most `N · MAX_CANDIDATES` tries).
+    // duration, then the step-1 candidate durations above it that lie in no DOF's known
+    // blocked gap (at most `N · MAX_CANDIDATES` tries).
     let mut lower = inp.minimum_duration.unwrap_or(0.0);
     for d in plans.iter() {
         lower = lower.max(d.t_min);
@@ -331,21 +372,40 @@ pub(crate) fn calculate<const N: usize>(
     let mut first = 0;
     for _ in 0..MAX_TRIES * N + 1 {
         work.durations_tried += 1;
-        // First the closed-form proof for every DOF (a few quadratics each), then the builds:
-        // a duration inside a blocked interval costs no search and no build of the others.
-        let mut failed = (0..N)
-            .map(|k| (first + k) % N)
-            .find(|&i| inp.enabled[i] && plans[i].sync && shown_infeasible(&plans[i], t_sync));
+        // First what the gaps say for every DOF (the closed-form bound once per gap), then
+        // the builds: a duration inside a blocked gap costs no search and no build of the
+        // others, and a step-2 failure blocks its whole gap (`blocked.rs`).
+        let mut failed = None;
+        for k in 0..N {
+            let i = (first + k) % N;
+            if inp.enabled[i] && plans[i].sync && shown_infeasible(&mut plans[i], t_sync) {
+                failed = Some(i);
+                break;
+            }
+        }
         let proven = failed.is_some();
         if proven {
             work.step2_infeasible += 1;
         } else {
             for k in 0..N {
                 let i = (first + k) % N;
-                if inp.enabled[i]
-                    && plans[i].sync
-                    && !build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i])
-                {
+                if !(inp.enabled[i] && plans[i].sync) {
+                    continue;
+                }
+                let ok = build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i]);
+                let d = &mut plans[i];
+                if d.s1.is_some() {
+                    let t = t_sync - d.brake;
+                    let contradiction = d.gaps.record(t, ok);
+                    work.gaps_blocked += u32::from(!ok && !contradiction);
+                    // Safety net: step 2 failed where a profile is known to exist, so step 1
+                    // may have missed a root; its end is then a later candidate (searched at
+                    // most once per DOF and answer).
+                    if contradiction {
+                        safety_net(d, t, &mut work);
+                    }
+                }
+                if !ok {
                     failed = Some(i);
                     break;
                 }
@@ -356,23 +416,6 @@ pub(crate) fn calculate<const N: usize>(
             break;
         };
         first = i;
-        // No profile of this duration: it may lie in a blocked interval of DOF i that step 1
-        // missed; the missed interval's end is then a candidate too. Not searched when the
-        // closed-form bound shows the gap up to the DOF's next step-1 duration blocked.
-        let d = &mut plans[i];
-        if let (Some(pb), Some(s1)) = (&d.problem, &d.s1) {
-            let t = t_sync - d.brake;
-            let answered = match (d.missed_after, &d.missed) {
-                (Some(_), None) => true,
-                (Some(_), Some(c)) => c.duration > t + 1e-12 * (1.0 + t),
-                (None, _) => false,
-            } || (proven && step2::gap_shown_blocked(pb, s1, t));
-            if !answered {
-                work.missed_root += 1;
-                d.missed = missed_root(pb, t);
-                d.missed_after = Some(t);
-            }
-        }
         match next_candidate(&plans, t_sync) {
             Some(t) => t_sync = t,
             None => break,

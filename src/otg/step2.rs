@@ -7,19 +7,16 @@
 //! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 //!
-//! Before any search the synchronization loop asks [`shown_infeasible`]: the closed-form bound
-//! of `step2_bound` (the displacement range reachable in exactly `T` under the jerk limit
-//! alone) ends a duration inside a blocked interval at the cost of a few quadratics, which
-//! is where the searches below used to fail slowly (grid, head / tail with edge bisection,
-//! alternating: 190 µs on the README's slow closed-loop input, 25 µs now). The searches stay
-//! for every duration the bound does not rule out, with their fixed grids and iteration caps.
+//! The synchronization loop asks step 2 only for durations outside the DOF's known blocked
+//! gaps (`blocked.rs`: the closed-form bound of `step2_bound` once per gap, and a failure here
+//! blocks the rest of its gap), because a failing step 2 is the slow path (grid, head / tail
+//! with edge bisection, alternating). The searches keep their fixed grids and iteration caps.
 
 use super::calculator::CalculationWork;
 use super::profile::integrate;
 use super::roots::brent;
 use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
-use super::step2_bound::infeasible;
 use crate::Real;
 
 /// Interior samples of every piece between breakpoints.
@@ -199,42 +196,6 @@ fn step1_answer(s1: &Step1, t: Real) -> Option<Candidate> {
         .copied()
 }
 
-/// Whether [`step2`] surely finds no profile of duration `t` (without brake), shown before any
-/// search by the closed-form bound of [`infeasible`]: never for a duration of a step-1
-/// candidate, nor for a snapped (near-degenerate) DOF, whose held profiles end within the
-/// tolerances only.
-pub(crate) fn shown_infeasible(pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
-    s1.candidates[s1.best].family != Family::Snap
-        && step1_answer(s1, t).is_none()
-        && infeasible(pb, t)
-}
-
-/// Points of the gap in [`gap_shown_blocked`].
-const GAP_SAMPLES: usize = 8;
-
-/// Whether the closed-form bound shows the whole gap between a failed duration `t` and the
-/// DOF's next step-1 duration (candidate or blocked-interval end) blocked, at `GAP_SAMPLES − 1`
-/// evenly spaced durations inside it: then that next duration is where the blocked interval
-/// around `t` ends, and [`missed_root`] (which looks for an end step 1 missed) is not needed.
-/// `false` when there is no next duration or any point is not shown.
-pub(crate) fn gap_shown_blocked(pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
-    let eps = 1e-12 * (1.0 + t);
-    let mut next = Real::INFINITY;
-    for c in &s1.candidates[..s1.count] {
-        if c.duration > t + eps {
-            next = next.min(c.duration);
-        }
-    }
-    for b in &s1.blocked[..s1.blocked_count] {
-        if b.1 > t + eps {
-            next = next.min(b.1);
-        }
-    }
-    next.is_finite()
-        && (1..GAP_SAMPLES)
-            .all(|k| shown_infeasible(pb, s1, t + (next - t) * (k as Real) / (GAP_SAMPLES as Real)))
-}
-
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
 const DENSE_SAMPLES: usize = 32;
 /// Extra samples of [`missed_root`] next to both ends of every piece (fractions of its width).
@@ -242,10 +203,12 @@ const EDGE_FRACTIONS: [Real; 4] = [1.0 / 4096.0, 1.0 / 1024.0, 1.0 / 256.0, 1.0 
 
 /// The shortest zero-cruise profile of the peak family longer than `after`, searched on a grid
 /// 8× denser than step 1's, refined geometrically towards every breakpoint (plus a bounded
-/// golden section at every local minimum of `|D − Δp|` between samples of one sign). Called only when step 2 found no profile of the synchronized
-/// duration `after`: that duration then usually lies inside a blocked interval whose pair of
-/// step-1 roots (a narrow bump of `D(vp) − Δp` between two of step 1's samples) step 1 missed,
-/// and the upper root found here is where the blocked interval ends. Bounded: at most
+/// golden section at every local minimum of `|D − Δp|` between samples of one sign). The
+/// calculator's safety net, called only when step 2 found no profile of the synchronized
+/// duration `after` where one is known to exist (`blocked.rs`): step 1 may then have missed a
+/// pair of roots (a narrow bump of `D(vp) − Δp`), and the upper root found here ends the
+/// blocked interval between them (earlier sessions' step 1 needed it; unreached on the test
+/// families since the gaps are exact, README). Bounded: at most
 /// `7 · (DENSE_SAMPLES + 8)` evaluations plus the fixed iterations of the golden sections and
 /// Brent (paper scenario, `t = 6.132 s`: a bump of height 2e-4 m between roots 0.0037 and
 /// 0.032 m/s; `t = 18.128 s`: a dip between −0.0072 and 0.0014 m/s next to the kink at
