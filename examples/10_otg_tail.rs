@@ -10,9 +10,14 @@
 //! another input so that it recomputes.
 //!
 //! `cargo run --profile test-opt --example 10_otg_tail [calls per row, default 20000] [slowest shown, default 3]`
-//! or `... --example 10_otg_tail replay '<input line>'` to time one printed input alone.
+//! or `... --example 10_otg_tail replay '<input line>'` to time one printed input alone, or
+//! `... --example 10_otg_tail work [scale, default 1]` to sum every [`CalculationWork`] counter
+//! over the families' CI cases (the default counts of `tests/otg_families.rs` times `scale`,
+//! same seeds, one calculation per case or recomputing tracking cycle). The counters are read
+//! by name from their `Debug` form, so the same source counts older builds too.
 
 #[path = "../tests/common/mod.rs"]
+#[macro_use]
 #[allow(unused_macros)]
 mod common;
 
@@ -192,7 +197,122 @@ fn replay<const N: usize>(v: &serde_json::Value) {
     );
 }
 
+/// Counter sums by name, in first-seen order.
+#[derive(Default)]
+struct WorkSum {
+    calculations: u64,
+    counters: Vec<(String, u64)>,
+}
+
+impl WorkSum {
+    fn add(&mut self, w: &CalculationWork) {
+        self.calculations += 1;
+        let text = format!("{w:?}");
+        let body = text
+            .split_once('{')
+            .map_or("", |x| x.1)
+            .trim_end_matches('}');
+        for field in body.split(',') {
+            let Some((name, value)) = field.split_once(':') else {
+                continue;
+            };
+            let (name, value) = (name.trim(), value.trim().parse::<u64>().unwrap_or(0));
+            match self.counters.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) => *v += value,
+                None => self.counters.push((name.to_string(), value)),
+            }
+        }
+    }
+}
+
+impl WorkSum {
+    fn merge(&mut self, other: &WorkSum) {
+        self.calculations += other.calculations;
+        for (name, value) in &other.counters {
+            match self.counters.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) => *v += value,
+                None => self.counters.push((name.clone(), *value)),
+            }
+        }
+    }
+}
+
+fn work_case<const N: usize>(family: Family, index: u64, sum: &mut WorkSum) {
+    let mut rng = case_rng(family.seed(), index);
+    let _ = family.dofs(&mut rng);
+    let case: Case<N> = family.draw(&mut rng);
+    let mut otg = Otg::<N>::new(0.001);
+    let mut out = OtgOutput::<N>::default();
+    let _ = otg.update(&ours::to_input(&case), &mut out);
+    sum.add(&out.trajectory.work());
+}
+
+fn work_episode<const N: usize>(setup: Tracking, index: u64, sum: &mut WorkSum) {
+    let mut c = Case::<N>::default();
+    let mut stream = TargetStream::new(setup, index, &mut c);
+    let mut otg = Otg::<N>::new(0.001);
+    let mut out = OtgOutput::<N>::default();
+    let mut input = ours::to_input(&c);
+    for _ in 0..1000 {
+        stream.next(&mut c);
+        input.target_position = c.pf;
+        input.target_velocity = c.vf;
+        input.target_acceleration = c.af;
+        let _ = otg.update(&input, &mut out);
+        if out.new_calculation {
+            sum.add(&out.trajectory.work());
+        }
+        out.pass_to_input(&mut input);
+    }
+}
+
+/// `work [scale]`: every counter summed over the families' CI cases.
+fn work(scale: f64) {
+    let mut total = WorkSum::default();
+    let mut rows: Vec<(String, WorkSum)> = Vec::new();
+    let defaults = [34_000, 10_000, 40_000, 8_000, 10_000, 20_000, 8_000, 10_000];
+    for (family, default) in Family::ALL.into_iter().zip(defaults) {
+        let mut sum = WorkSum::default();
+        for index in 0..(default as f64 * scale) as u64 {
+            let mut rng = case_rng(family.seed(), index);
+            let dofs = family.dofs(&mut rng);
+            with_dofs!(dofs, work_case(family, index, &mut sum));
+        }
+        rows.push((family.name().to_string(), sum));
+    }
+    let mut sum = WorkSum::default();
+    for index in 0..((60_000.0 * scale) as u64).div_ceil(1000) {
+        let dofs = [1, 3, 6, 7][index as usize % 4];
+        with_dofs!(dofs, work_episode(Tracking::Random, index, &mut sum));
+    }
+    rows.push(("tracking".into(), sum));
+    let mut sum = WorkSum::default();
+    for index in 0..((20_000.0 * scale) as u64).div_ceil(1000) {
+        work_episode::<3>(Tracking::Paper, index, &mut sum);
+    }
+    rows.push(("tracking_paper".into(), sum));
+    for (_, s) in &rows {
+        total.merge(s);
+    }
+    rows.push(("total".into(), total));
+    println!("CalculationWork summed over the families' CI cases (scale {scale})");
+    let names: Vec<String> = rows[0].1.counters.iter().map(|c| c.0.clone()).collect();
+    println!("| family | calculations | {} |", names.join(" | "));
+    println!("|---|---|{}", "---|".repeat(names.len()));
+    for (name, s) in &rows {
+        let values: Vec<String> = s.counters.iter().map(|c| c.1.to_string()).collect();
+        println!("| {name} | {} | {} |", s.calculations, values.join(" | "));
+    }
+}
+
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("work") {
+        let scale = std::env::args()
+            .nth(2)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1.0);
+        return work(scale);
+    }
     if std::env::args().nth(1).as_deref() == Some("replay") {
         let line = std::env::args().nth(2).unwrap_or_default();
         let v: serde_json::Value = match serde_json::from_str(&line) {

@@ -26,12 +26,15 @@
 //! gap decides it. Above `d_m` every duration is feasible (a cruise at a velocity `vc → 0`
 //! of the sign of `Δp − D(0)` lasts as long as needed), and below `t_min` none is.
 //!
-//! This is not tuned to any test: the test `blocked_intervals_agree_with_step2` probes every
-//! gap of 4000 random problems (and the README's slow closed-loop input) with step 2 at four
-//! points other than the one the derivation uses, and asserts that all of them agree with the
-//! gap's state: a failure of the argument above (or of step 1's completeness, or of step 2's)
-//! shows there.
-//!
+//! This is not tuned to any test: `blocked_intervals_agree_with_step2` decides every gap of
+//! the README's slow closed-loop input and of 20 000 random moving-target problems (the
+//! bound, else step 2 at the gap's midpoint, then at 0.3 and 0.7 of it), probes each gap at
+//! four other points with an oracle independent of the derivation where it can be (step 2, or
+//! rsruckig with that minimum duration), and asserts that every probe agrees with the gap's
+//! state: a failure of the argument above, or of step 1's completeness, shows there as a
+//! *mixed* gap. None in 300 000 problems (35 359 gaps); the largest number of blocked gaps of
+//! one DOF seen there is 4 (so `Step1::blocked`, 2 entries, would have been too small).
+
 //! ## How a gap is decided, and what it costs
 //! Lazily, once per gap and calculation, only when the synchronization loop reaches it
 //! ([`Gaps`]): first the closed-form bound of `step2_bound` at the gap's midpoint (a proof of
@@ -438,13 +441,23 @@ mod tests {
             .unwrap_or(20_000);
         for i in 0..cases.max(4000) {
             let mut pb = random_problem(&mut r);
-            pb.dp *= if i < 4000 { 0.3 } else { [0.03, 0.3, 1.0][i % 3] };
+            pb.dp *= if i < 4000 {
+                0.3
+            } else {
+                [0.03, 0.3, 1.0][i % 3]
+            };
             audit(&pb, false, &mut a);
         }
         eprintln!(
             "{} gaps, {} blocked ({} by the bound), {} false blocks, {} unreported, {} mixed; step 2 missed \
              rsruckig's profile at {} probes; at most {} blocked intervals per DOF",
-            a.gaps, a.blocked, a.proven, a.false_blocks, a.unreported, a.mixed, a.step2_holes,
+            a.gaps,
+            a.blocked,
+            a.proven,
+            a.false_blocks,
+            a.unreported,
+            a.mixed,
+            a.step2_holes,
             a.most_intervals
         );
         assert!(a.gaps > 300 && a.blocked > 100, "{} {}", a.gaps, a.blocked);

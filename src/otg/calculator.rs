@@ -6,7 +6,7 @@ use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
 use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
-use super::step2::{missed_root, step2};
+use super::step2::{missed_root, step2_with};
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
 use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
@@ -241,7 +241,7 @@ fn lasts(p: &Profile, t: Real, own: bool) -> bool {
 
 /// Builds into `out` the profile of DOF `i` with duration `t_i` (its own time-optimal one
 /// when `t_i` is its minimal duration); `false` if no valid profile was found (`out` is then
-/// unspecified). Step 2 runs before anything is copied.
+/// unspecified). Step 2 builds its candidates there directly.
 fn build_dof<const N: usize>(
     inp: &OtgInput<N>,
     i: usize,
@@ -255,24 +255,27 @@ fn build_dof<const N: usize>(
     let own = t_i - d.t_min <= 1e-12 * (1.0 + t_i);
     if let (Some(pb), Some(s1)) = (&d.problem, &d.s1) {
         let pf = Some(inp.target_position[i]);
-        let c = if own {
-            s1.candidates[s1.best]
-        } else {
-            let t = t_i - d.brake;
-            match step2(pb, s1, t, work) {
-                Some(c) => c,
-                None => match d
-                    .missed
-                    .filter(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))
-                {
-                    Some(c) => c,
-                    None => return false,
-                },
-            }
+        // The real profile of a candidate, built in `out` and checked (the only check of a
+        // step-2 profile: step 2 goes on searching when this rejects one).
+        let build = |out: &mut Profile, c: &Candidate| {
+            *out = d.start;
+            push_candidate(out, pb, c);
+            valid(out, &lim, pf, vf, af) && lasts(out, t_i, own)
         };
-        *out = d.start;
-        push_candidate(out, pb, &c);
-        valid(out, &lim, pf, vf, af) && lasts(out, t_i, own)
+        if own {
+            return build(out, &s1.candidates[s1.best]);
+        }
+        let t = t_i - d.brake;
+        if step2_with(pb, s1, t, work, |c| build(out, c)).is_some() {
+            return true;
+        }
+        match d
+            .missed
+            .filter(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))
+        {
+            Some(c) => build(out, &c),
+            None => false,
+        }
     } else if let Some(tr) = &d.vel {
         let tr2 = if own {
             *tr

@@ -29,7 +29,10 @@
 //! - `transition`: time-optimal velocity transitions (the halves of every profile).
 //! - `step1`: per-DOF time-optimal profile = half 1 to a peak velocity, cruise, half 2; the
 //!   candidates are the roots of the displacement in the peak velocity, plus cruises at the
-//!   limits; the other candidates give the blocked duration intervals.
+//!   limits.
+//! - `blocked`: the blocked duration intervals: each gap between consecutive candidate
+//!   durations is feasible or blocked as a whole, decided once, lazily (closed-form bound of
+//!   `step2_bound`, else step 2 as the witness).
 //! - `step2`: a profile of a prescribed duration (cruise at a free velocity).
 //! - `velocity`: the velocity interface (steps 1 and 2).
 //! - `roots`: bounded Brent and bracketed Newton: every iteration count is capped, so a
@@ -61,18 +64,19 @@
 //!   durations inside a gap of the other families (the acceleration turns three times).
 //!
 //! Synchronization tries durations in increasing order (the largest minimal duration, then
-//! every DOF's step-1 candidate durations and blocked-interval ends, and for the velocity
-//! interface the left ends of its feasible duration intervals) and keeps the first one for
-//! which every synchronized DOF has a valid profile of exactly that duration.
+//! every DOF's step-1 candidate durations outside every DOF's known blocked gaps, and for the
+//! velocity interface the left ends of its feasible duration intervals) and keeps the first
+//! one for which every synchronized DOF has a valid profile of exactly that duration.
 //!
 //! ## Known limits
 //! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau (its
 //!   time in closed form; when the grid of turning accelerations finds nothing, the edges of
 //!   the feasible range are searched too), the alternating family and the snapped profiles,
-//!   but not every profile shape of the peer's step 2. When step 2 finds no profile of the
-//!   synchronized duration, a denser search of that DOF (failure path only, at most once per
-//!   answer) looks for the end of a blocked interval step 1 missed and offers it as a later
-//!   synchronization candidate. Measured (README, OTG section): 0 failures in the 220 000 CI
+//!   but not every profile shape of the peer's step 2 (rare holes: durations where rsruckig
+//!   has a profile and step 2 none, ~1e-4 of the blocked-gap audit's probes). When step 2
+//!   fails where a profile is known to exist, a denser search of that DOF (the safety net,
+//!   at most once per answer; unreached on the test families) looks for the end of a blocked
+//!   interval step 1 missed and offers it as a later synchronization candidate. Measured (README, OTG section): 0 failures in the 220 000 CI
 //!   cases and in 1 000 368 cases; of the 21 failures of the 10 M run, 20 are fixed or were
 //!   the peer's (a profile beyond the jerk limit) and 1 is a time-optimal profile step 1
 //!   misses (target_va 53772); 0 fallback cycles in the paper scenario.

@@ -1,5 +1,6 @@
 //! The cycle interface: [`Otg::update`] once per control cycle, Ruckig-like.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use super::calculator::{FallbackKind, calculate};
@@ -38,6 +39,8 @@ pub struct OtgOutput<const N: usize> {
     pub new_calculation: bool,
     /// Duration of this cycle's computation [µs] (0 without a new calculation).
     pub calculation_duration_us: Real,
+    /// Which calculation `trajectory` holds (unique over all generators; 0: none).
+    pub(crate) calculation: u64,
 }
 
 impl<const N: usize> Default for OtgOutput<N> {
@@ -50,6 +53,7 @@ impl<const N: usize> Default for OtgOutput<N> {
             time: 0.0,
             new_calculation: false,
             calculation_duration_us: 0.0,
+            calculation: 0,
         }
     }
 }
@@ -73,7 +77,17 @@ impl<const N: usize> OtgOutput<N> {
     }
 }
 
+/// Source of calculation numbers: unique over every generator of the process, so that an
+/// output is never taken to hold a trajectory it does not hold.
+static CALCULATIONS: AtomicU64 = AtomicU64::new(1);
+
 /// The on-line trajectory generator for `N` DOFs.
+///
+/// The trajectory being followed lives in the output ([`OtgOutput::trajectory`], as in the
+/// peer), not in the generator: `update` samples it from there and copies nothing per cycle.
+/// Pass the same output every cycle; an output that does not hold this generator's last
+/// trajectory (a fresh one, or one another generator wrote) makes the next `update`
+/// recompute, so the result never depends on which output is passed.
 #[derive(Clone, Debug)]
 pub struct Otg<const N: usize> {
     cycle_time: Real,
@@ -82,7 +96,8 @@ pub struct Otg<const N: usize> {
     /// The last calculation used a fallback: recompute in the next cycle.
     retry: bool,
     time: Real,
-    trajectory: Trajectory<N>,
+    /// The number of the last calculation (0: none yet).
+    calculation: u64,
 }
 
 impl<const N: usize> Otg<N> {
@@ -93,7 +108,7 @@ impl<const N: usize> Otg<N> {
             last: None,
             retry: false,
             time: 0.0,
-            trajectory: Trajectory::default(),
+            calculation: 0,
         }
     }
 
@@ -103,7 +118,8 @@ impl<const N: usize> Otg<N> {
     }
 
     /// One cycle: recompute the trajectory if `input` changed (other than by being the last
-    /// output passed back), advance the time by one cycle and write the state there.
+    /// output passed back) or `output` does not hold this generator's last trajectory, advance
+    /// the time by one cycle and write the state there.
     ///
     /// Hot: no allocation, locking, logging or formatting.
     pub fn update(&mut self, input: &OtgInput<N>, output: &mut OtgOutput<N>) -> OtgStatus {
@@ -113,27 +129,32 @@ impl<const N: usize> Otg<N> {
         let mut fallback = None;
         output.new_calculation = false;
         output.calculation_duration_us = 0.0;
-        if self.retry || self.last.as_ref() != Some(input) {
+        if self.retry
+            || self.calculation == 0
+            || output.calculation != self.calculation
+            || self.last.as_ref() != Some(input)
+        {
             let t0 = Instant::now();
-            fallback = calculate(input, &mut self.trajectory);
+            fallback = calculate(input, &mut output.trajectory);
+            self.calculation = CALCULATIONS.fetch_add(1, Ordering::Relaxed);
+            output.calculation = self.calculation;
             self.retry = fallback.is_some();
             self.time = 0.0;
             output.new_calculation = true;
             output.calculation_duration_us = t0.elapsed().as_secs_f64() * 1e6;
         }
         self.time += self.cycle_time;
-        let (p, v, a) = self.trajectory.at_time(self.time);
+        let (p, v, a) = output.trajectory.at_time(self.time);
         output.new_position = p;
         output.new_velocity = v;
         output.new_acceleration = a;
-        output.trajectory = self.trajectory;
         output.time = self.time;
         let mut last = *input;
         output.pass_to_input(&mut last);
         self.last = Some(last);
         match fallback {
             Some(k) => OtgStatus::Fallback(k),
-            None if self.time >= self.trajectory.duration() => OtgStatus::Finished,
+            None if self.time >= output.trajectory.duration() => OtgStatus::Finished,
             None => OtgStatus::Working,
         }
     }

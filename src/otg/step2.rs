@@ -19,22 +19,41 @@ use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use crate::Real;
 
+/// Share of the position tolerance within which [`step2_with`]'s root finders stop.
+const F_TOL: Real = 1e-3;
+
 /// Interior samples of every piece between breakpoints.
 const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
 
 /// Largest number of grid points.
 const MAX_POINTS: usize = 8 + 7 * 3 + super::step1::MAX_CANDIDATES;
 
-/// A profile of duration `t` (without brake) for one DOF; `None` when none was found.
+/// A profile of duration `t` (without brake) for one DOF, checked by [`check`]; `None` when
+/// none was found.
+#[cfg(test)]
 pub(crate) fn step2(
     pb: &PositionProblem,
     s1: &Step1,
     t: Real,
     work: &mut CalculationWork,
 ) -> Option<Candidate> {
+    step2_with(pb, s1, t, work, |c| check(pb, c))
+}
+
+/// A profile of duration `t` (without brake) for one DOF that `accept` takes; `None` when none
+/// was found. `accept` is the only validation of a profile found by a search: the calculator
+/// builds the real profile (brake part first) there and keeps it if it ends at the target
+/// within the limits, so that no profile is built twice; a rejected one lets the search go on.
+pub(crate) fn step2_with(
+    pb: &PositionProblem,
+    s1: &Step1,
+    t: Real,
+    work: &mut CalculationWork,
+    mut accept: impl FnMut(&Candidate) -> bool,
+) -> Option<Candidate> {
     work.step2 += 1;
     if let Some(c) = step1_answer(s1, t) {
-        return Some(c);
+        return accept(&c).then_some(c);
     }
     // Near-degenerate: the snapped profile, held until `t`, if still within the tolerances.
     let best_c = s1.candidates[s1.best];
@@ -44,7 +63,7 @@ pub(crate) fn step2(
             duration: t,
             ..best_c
         };
-        if check(pb, &c) {
+        if accept(&c) {
             return Some(c);
         }
     }
@@ -54,6 +73,14 @@ pub(crate) fn step2(
     let f = |x: Real| {
         let (d, tt) = pb.eval(x);
         (d + x * (t - tt) - dp, tt - t)
+    };
+    // The displacement error as Brent sees it: a point within `F_TOL · p_tol` of the target
+    // counts as a root (Brent stops there instead of refining `vc` to the last ulp; the
+    // profile's end velocity and acceleration do not depend on `vc`'s last digits).
+    let ftol = F_TOL * pb.p_tol;
+    let fr = |x: Real| {
+        let v = f(x).0;
+        if v.abs() <= ftol { 0.0 } else { v }
     };
 
     // Fast path: between the time-optimal peak velocity (where f has the sign of vp) and zero
@@ -72,7 +99,7 @@ pub(crate) fn step2(
             (0.0, 0.0, false)
         };
         if ok && h1 <= 0.0 && f1 != 0.0 && f0 != 0.0 && (f1 < 0.0) != (f0 < 0.0) {
-            let x = brent(|x| f(x).0, x0, x1, f0, f1);
+            let x = brent(fr, x0, x1, f0, f1);
             let (_, tt) = pb.eval(x);
             let tc = (t - tt).max(0.0);
             let c = Candidate {
@@ -81,7 +108,7 @@ pub(crate) fn step2(
                 tc,
                 duration: tt + tc,
             };
-            if check(pb, &c) {
+            if accept(&c) {
                 return Some(c);
             }
         }
@@ -151,7 +178,7 @@ pub(crate) fn step2(
         }
         if va && vb {
             if (fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0 {
-                let x = brent(|x| f(x).0, xa, xb, fa, fb);
+                let x = brent(fr, xa, xb, fa, fb);
                 consider(&mut best, x);
             }
         } else if va != vb {
@@ -168,7 +195,7 @@ pub(crate) fn step2(
                     } else {
                         (xbnd, x_in, fbnd, f_in)
                     };
-                    let x = brent(|x| f(x).0, lo, hi, flo, fhi);
+                    let x = brent(fr, lo, hi, flo, fhi);
                     consider(&mut best, x);
                 }
             }
@@ -177,14 +204,17 @@ pub(crate) fn step2(
         fa = fb;
         ha = hb;
     }
-    if best.is_some() {
-        return best;
+    if let Some(c) = best
+        && accept(&c)
+    {
+        return Some(c);
     }
     work.step2_turn += 1;
-    turn_step2(pb, &best_c, t).or_else(|| {
-        work.step2_alternating += 1;
-        alternating_step2(pb, t)
-    })
+    if let Some(c) = turn_step2(pb, &best_c, t, &mut accept) {
+        return Some(c);
+    }
+    work.step2_alternating += 1;
+    alternating_step2(pb, t, &mut accept)
 }
 
 /// A step-1 candidate of exactly duration `t` (the time-optimal one, or the right end of a
@@ -291,7 +321,11 @@ const ALTERNATING_SAMPLES: usize = 16;
 /// Step 2 in [`Family::Alternating`]: for every first-segment duration `t1` the velocity is
 /// quadratic in the second one `t2` (solved in closed form, both roots), and `t1` is solved
 /// from the displacement by bounded Brent between sign changes on a fixed grid.
-fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
+fn alternating_step2(
+    pb: &PositionProblem,
+    t: Real,
+    accept: &mut impl FnMut(&Candidate) -> bool,
+) -> Option<Candidate> {
     for s in [1i8, -1] {
         let jm = Real::from(s) * pb.lim.j_max;
         let (s1, s2) = pb.alternating_sums(jm, t);
@@ -360,7 +394,7 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                         tc: t2,
                         duration: t,
                     };
-                    if check(pb, &c) {
+                    if accept(&c) {
                         return Some(c);
                     }
                 }
@@ -431,7 +465,12 @@ const TURN_SAMPLES: usize = 8;
 /// Step 2 in the head / tail families (for DOFs whose profiles turn their acceleration
 /// without passing through zero): for every turning acceleration `a1` the plateau time at
 /// `a1` is solved from the duration, and `a1` from the displacement (nested bounded Brent).
-fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candidate> {
+fn turn_step2(
+    pb: &PositionProblem,
+    best: &Candidate,
+    t: Real,
+    accept: &mut impl FnMut(&Candidate) -> bool,
+) -> Option<Candidate> {
     // The accelerations at the segment ends of the time-optimal profile: for a duration just
     // above the minimal one only turning accelerations near those are feasible, a narrow
     // range the uniform grid can miss (tracking_paper episode 393, cycle 670).
@@ -539,7 +578,7 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
                             tc: tp,
                             duration: t,
                         };
-                        if check(pb, &c) {
+                        if accept(&c) {
                             return Some(c);
                         }
                     }

@@ -217,7 +217,10 @@ mod tests {
             }
         }
         assert!(solved > 10_000, "{solved}");
-        assert!(proven * 4 > failed, "{proven} of {failed}");
+        // Step 2 checks every profile it returns (the grid's pick was unchecked before
+        // session 5, so a share of the failures counted as solved); the bound, which ignores
+        // the velocity and acceleration limits, shows about one failure in eight.
+        assert!(proven * 10 > failed, "{proven} of {failed}");
     }
 
     /// The bounds of the relaxation are attained: a rest-to-rest move of 1 with J = 1 in the
