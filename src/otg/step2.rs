@@ -7,20 +7,20 @@
 //! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 //!
-//! Before any search the synchronization loop asks [`shown_infeasible`]: the closed-form bound
-//! of `step2_bound` (the displacement range reachable in exactly `T` under the jerk limit
-//! alone) ends a duration inside a blocked interval at the cost of a few quadratics, which
-//! is where the searches below used to fail slowly (grid, head / tail with edge bisection,
-//! alternating: 190 µs on the README's slow closed-loop input, 25 µs now). The searches stay
-//! for every duration the bound does not rule out, with their fixed grids and iteration caps.
+//! The synchronization loop asks step 2 only for durations outside the DOF's known blocked
+//! gaps (`blocked.rs`: the closed-form bound of `step2_bound` once per gap, and a failure here
+//! blocks the rest of its gap), because a failing step 2 is the slow path (grid, head / tail
+//! with edge bisection, alternating). The searches keep their fixed grids and iteration caps.
 
 use super::calculator::CalculationWork;
 use super::profile::integrate;
 use super::roots::brent;
 use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
-use super::step2_bound::infeasible;
 use crate::Real;
+
+/// Share of the position tolerance within which [`step2_with`]'s root finders stop.
+const F_TOL: Real = 1e-3;
 
 /// Interior samples of every piece between breakpoints.
 const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
@@ -28,16 +28,32 @@ const PIECE_SAMPLES: [Real; 3] = [0.25, 0.5, 0.75];
 /// Largest number of grid points.
 const MAX_POINTS: usize = 8 + 7 * 3 + super::step1::MAX_CANDIDATES;
 
-/// A profile of duration `t` (without brake) for one DOF; `None` when none was found.
+/// A profile of duration `t` (without brake) for one DOF, checked by [`check`]; `None` when
+/// none was found.
+#[cfg(test)]
 pub(crate) fn step2(
     pb: &PositionProblem,
     s1: &Step1,
     t: Real,
     work: &mut CalculationWork,
 ) -> Option<Candidate> {
+    step2_with(pb, s1, t, work, |c| check(pb, c))
+}
+
+/// A profile of duration `t` (without brake) for one DOF that `accept` takes; `None` when none
+/// was found. `accept` is the only validation of a profile found by a search: the calculator
+/// builds the real profile (brake part first) there and keeps it if it ends at the target
+/// within the limits, so that no profile is built twice; a rejected one lets the search go on.
+pub(crate) fn step2_with(
+    pb: &PositionProblem,
+    s1: &Step1,
+    t: Real,
+    work: &mut CalculationWork,
+    mut accept: impl FnMut(&Candidate) -> bool,
+) -> Option<Candidate> {
     work.step2 += 1;
     if let Some(c) = step1_answer(s1, t) {
-        return Some(c);
+        return accept(&c).then_some(c);
     }
     // Near-degenerate: the snapped profile, held until `t`, if still within the tolerances.
     let best_c = s1.candidates[s1.best];
@@ -47,7 +63,7 @@ pub(crate) fn step2(
             duration: t,
             ..best_c
         };
-        if check(pb, &c) {
+        if accept(&c) {
             return Some(c);
         }
     }
@@ -57,6 +73,14 @@ pub(crate) fn step2(
     let f = |x: Real| {
         let (d, tt) = pb.eval(x);
         (d + x * (t - tt) - dp, tt - t)
+    };
+    // The displacement error as Brent sees it: a point within `F_TOL · p_tol` of the target
+    // counts as a root (Brent stops there instead of refining `vc` to the last ulp; the
+    // profile's end velocity and acceleration do not depend on `vc`'s last digits).
+    let ftol = F_TOL * pb.p_tol;
+    let fr = |x: Real| {
+        let v = f(x).0;
+        if v.abs() <= ftol { 0.0 } else { v }
     };
 
     // Fast path: between the time-optimal peak velocity (where f has the sign of vp) and zero
@@ -75,7 +99,7 @@ pub(crate) fn step2(
             (0.0, 0.0, false)
         };
         if ok && h1 <= 0.0 && f1 != 0.0 && f0 != 0.0 && (f1 < 0.0) != (f0 < 0.0) {
-            let x = brent(|x| f(x).0, x0, x1, f0, f1);
+            let x = brent(fr, x0, x1, f0, f1);
             let (_, tt) = pb.eval(x);
             let tc = (t - tt).max(0.0);
             let c = Candidate {
@@ -84,7 +108,7 @@ pub(crate) fn step2(
                 tc,
                 duration: tt + tc,
             };
-            if check(pb, &c) {
+            if accept(&c) {
                 return Some(c);
             }
         }
@@ -154,7 +178,7 @@ pub(crate) fn step2(
         }
         if va && vb {
             if (fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0 {
-                let x = brent(|x| f(x).0, xa, xb, fa, fb);
+                let x = brent(fr, xa, xb, fa, fb);
                 consider(&mut best, x);
             }
         } else if va != vb {
@@ -171,7 +195,7 @@ pub(crate) fn step2(
                     } else {
                         (xbnd, x_in, fbnd, f_in)
                     };
-                    let x = brent(|x| f(x).0, lo, hi, flo, fhi);
+                    let x = brent(fr, lo, hi, flo, fhi);
                     consider(&mut best, x);
                 }
             }
@@ -180,14 +204,17 @@ pub(crate) fn step2(
         fa = fb;
         ha = hb;
     }
-    if best.is_some() {
-        return best;
+    if let Some(c) = best
+        && accept(&c)
+    {
+        return Some(c);
     }
     work.step2_turn += 1;
-    turn_step2(pb, &best_c, t).or_else(|| {
-        work.step2_alternating += 1;
-        alternating_step2(pb, t)
-    })
+    if let Some(c) = turn_step2(pb, &best_c, t, &mut accept) {
+        return Some(c);
+    }
+    work.step2_alternating += 1;
+    alternating_step2(pb, t, &mut accept)
 }
 
 /// A step-1 candidate of exactly duration `t` (the time-optimal one, or the right end of a
@@ -199,42 +226,6 @@ fn step1_answer(s1: &Step1, t: Real) -> Option<Candidate> {
         .copied()
 }
 
-/// Whether [`step2`] surely finds no profile of duration `t` (without brake), shown before any
-/// search by the closed-form bound of [`infeasible`]: never for a duration of a step-1
-/// candidate, nor for a snapped (near-degenerate) DOF, whose held profiles end within the
-/// tolerances only.
-pub(crate) fn shown_infeasible(pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
-    s1.candidates[s1.best].family != Family::Snap
-        && step1_answer(s1, t).is_none()
-        && infeasible(pb, t)
-}
-
-/// Points of the gap in [`gap_shown_blocked`].
-const GAP_SAMPLES: usize = 8;
-
-/// Whether the closed-form bound shows the whole gap between a failed duration `t` and the
-/// DOF's next step-1 duration (candidate or blocked-interval end) blocked, at `GAP_SAMPLES − 1`
-/// evenly spaced durations inside it: then that next duration is where the blocked interval
-/// around `t` ends, and [`missed_root`] (which looks for an end step 1 missed) is not needed.
-/// `false` when there is no next duration or any point is not shown.
-pub(crate) fn gap_shown_blocked(pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
-    let eps = 1e-12 * (1.0 + t);
-    let mut next = Real::INFINITY;
-    for c in &s1.candidates[..s1.count] {
-        if c.duration > t + eps {
-            next = next.min(c.duration);
-        }
-    }
-    for b in &s1.blocked[..s1.blocked_count] {
-        if b.1 > t + eps {
-            next = next.min(b.1);
-        }
-    }
-    next.is_finite()
-        && (1..GAP_SAMPLES)
-            .all(|k| shown_infeasible(pb, s1, t + (next - t) * (k as Real) / (GAP_SAMPLES as Real)))
-}
-
 /// Uniform cells per smooth piece of `D(vp)` in [`missed_root`].
 const DENSE_SAMPLES: usize = 32;
 /// Extra samples of [`missed_root`] next to both ends of every piece (fractions of its width).
@@ -242,10 +233,12 @@ const EDGE_FRACTIONS: [Real; 4] = [1.0 / 4096.0, 1.0 / 1024.0, 1.0 / 256.0, 1.0 
 
 /// The shortest zero-cruise profile of the peak family longer than `after`, searched on a grid
 /// 8× denser than step 1's, refined geometrically towards every breakpoint (plus a bounded
-/// golden section at every local minimum of `|D − Δp|` between samples of one sign). Called only when step 2 found no profile of the synchronized
-/// duration `after`: that duration then usually lies inside a blocked interval whose pair of
-/// step-1 roots (a narrow bump of `D(vp) − Δp` between two of step 1's samples) step 1 missed,
-/// and the upper root found here is where the blocked interval ends. Bounded: at most
+/// golden section at every local minimum of `|D − Δp|` between samples of one sign). The
+/// calculator's safety net, called only when step 2 found no profile of the synchronized
+/// duration `after` where one is known to exist (`blocked.rs`): step 1 may then have missed a
+/// pair of roots (a narrow bump of `D(vp) − Δp`), and the upper root found here ends the
+/// blocked interval between them (earlier sessions' step 1 needed it; unreached on the test
+/// families since the gaps are exact, README). Bounded: at most
 /// `7 · (DENSE_SAMPLES + 8)` evaluations plus the fixed iterations of the golden sections and
 /// Brent (paper scenario, `t = 6.132 s`: a bump of height 2e-4 m between roots 0.0037 and
 /// 0.032 m/s; `t = 18.128 s`: a dip between −0.0072 and 0.0014 m/s next to the kink at
@@ -328,7 +321,11 @@ const ALTERNATING_SAMPLES: usize = 16;
 /// Step 2 in [`Family::Alternating`]: for every first-segment duration `t1` the velocity is
 /// quadratic in the second one `t2` (solved in closed form, both roots), and `t1` is solved
 /// from the displacement by bounded Brent between sign changes on a fixed grid.
-fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
+fn alternating_step2(
+    pb: &PositionProblem,
+    t: Real,
+    accept: &mut impl FnMut(&Candidate) -> bool,
+) -> Option<Candidate> {
     for s in [1i8, -1] {
         let jm = Real::from(s) * pb.lim.j_max;
         let (s1, s2) = pb.alternating_sums(jm, t);
@@ -397,7 +394,7 @@ fn alternating_step2(pb: &PositionProblem, t: Real) -> Option<Candidate> {
                         tc: t2,
                         duration: t,
                     };
-                    if check(pb, &c) {
+                    if accept(&c) {
                         return Some(c);
                     }
                 }
@@ -468,7 +465,12 @@ const TURN_SAMPLES: usize = 8;
 /// Step 2 in the head / tail families (for DOFs whose profiles turn their acceleration
 /// without passing through zero): for every turning acceleration `a1` the plateau time at
 /// `a1` is solved from the duration, and `a1` from the displacement (nested bounded Brent).
-fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candidate> {
+fn turn_step2(
+    pb: &PositionProblem,
+    best: &Candidate,
+    t: Real,
+    accept: &mut impl FnMut(&Candidate) -> bool,
+) -> Option<Candidate> {
     // The accelerations at the segment ends of the time-optimal profile: for a duration just
     // above the minimal one only turning accelerations near those are feasible, a narrow
     // range the uniform grid can miss (tracking_paper episode 393, cycle 670).
@@ -576,7 +578,7 @@ fn turn_step2(pb: &PositionProblem, best: &Candidate, t: Real) -> Option<Candida
                             tc: tp,
                             duration: t,
                         };
-                        if check(pb, &c) {
+                        if accept(&c) {
                             return Some(c);
                         }
                     }
