@@ -33,7 +33,7 @@
 //! rsruckig with that minimum duration), and asserts that every probe agrees with the gap's
 //! state: a failure of the argument above, or of step 1's completeness, shows there as a
 //! *mixed* gap. None in 300 000 problems (35 359 gaps); the largest number of blocked gaps of
-//! one DOF seen there is 4 (so `Step1::blocked`, 2 entries, would have been too small).
+//! one DOF seen there is 4 (more than the two intervals the former pairing kept).
 
 //! ## How a gap is decided, and what it costs
 //! Lazily, once per gap and calculation, only when the synchronization loop reaches it
@@ -54,14 +54,6 @@ use super::step1::{Family, MAX_CANDIDATES, PositionProblem, Step1};
 use super::step2::step2;
 use super::step2_bound::infeasible;
 use crate::Real;
-
-/// Step 1 keeps no blocked intervals of its own (`Step1::blocked` stays empty): pairing sorted
-/// candidate durations is wrong wherever a candidate is no end of a feasible range (e.g. a
-/// peak root that also starts a head profile with a free plateau), and the exact intervals
-/// are decided per gap, lazily, by [`Gaps`]. Kept because step 1 calls it.
-pub(crate) fn blocked_intervals(_pb: &PositionProblem, s: &mut Step1) {
-    s.blocked_count = 0;
-}
 
 /// What is known about one gap between consecutive distinct candidate durations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -132,10 +124,6 @@ impl Gaps {
             }
         }
         g.n = m;
-        debug_assert!(
-            s1.blocked[..s1.blocked_count].is_empty(),
-            "step 1 pairs no intervals of its own (blocked_intervals)"
-        );
         let at_rest = pb.vf == 0.0 && pb.af == 0.0;
         let snapped = s1.count > 0 && s1.candidates[s1.best].family == Family::Snap;
         if at_rest || snapped {

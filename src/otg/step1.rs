@@ -1,5 +1,5 @@
-//! Step 1 (position interface): the time-optimal profile of one DOF, and its blocked
-//! duration intervals.
+//! Step 1 (position interface): the time-optimal profile of one DOF, and its other
+//! time-extremal profiles (the ends of its feasible duration ranges).
 //!
 //! Every profile is written as *half 1* (the time-optimal velocity transition from the start
 //! state `(v0, a0)` to a peak velocity `vp` at zero acceleration), an optional cruise at `vp`,
@@ -12,12 +12,12 @@
 //! the piece show one sign, the piece is monotone, and consecutive monotone pieces of one
 //! direction are merged (only the ends of the merged run are evaluated); on any other piece
 //! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
-//! sub-intervals. Each monotone interval holds at most one root, found by one bounded Brent
-//! (no sampling, no local searches). The head / tail families are searched only where they
+//! sub-intervals. Each monotone interval holds at most one root, found by one bracketed
+//! Newton on the closed-form slope ([`PositionProblem::peak_root`]; no sampling, no local
+//! searches). The head / tail families are searched only where they
 //! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
-//! shortest candidate is time-optimal; the others give the blocked intervals (durations for
-//! which no profile exists; their derivation from the sorted durations is wrong where some
-//! candidates are no ends of a feasible interval, see the test `blocked_intervals_agree_with_step2`).
+//! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
+//! ranges, from which `blocked.rs` decides the blocked intervals gap by gap.
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
@@ -628,9 +628,6 @@ pub(crate) struct Step1 {
     pub count: usize,
     /// Index of the time-optimal candidate.
     pub best: usize,
-    /// Blocked open intervals `(lo, hi)` of the duration (without brake) [s].
-    pub blocked: [(Real, Real); 2],
-    pub blocked_count: usize,
 }
 
 impl Step1 {
@@ -832,8 +829,6 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         }
     }
     s.best = best;
-
-    super::blocked::blocked_intervals(pb, &mut s);
     Some(s)
 }
 
