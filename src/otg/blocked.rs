@@ -270,29 +270,6 @@ mod tests {
     use super::*;
     use crate::math::SplitMix;
 
-    /// A random problem with the start acceleration and target inside the limits (the same
-    /// draws as step 1's test helper `random_problem`, kept here so that step 1's tests stay
-    /// private).
-    fn random_problem(r: &mut SplitMix) -> PositionProblem {
-        let lim = Limits {
-            v_max: r.range([0.2, 3.0]),
-            v_min: -r.range([0.2, 3.0]),
-            a_max: r.range([0.05, 3.0]),
-            a_min: -r.range([0.05, 3.0]),
-            j_max: r.range([0.2, 30.0]),
-        };
-        let mut a = |lo: Real, hi: Real| lo + (hi - lo) * r.uniform();
-        PositionProblem {
-            v0: a(lim.v_min, lim.v_max),
-            a0: a(0.9 * lim.a_min, 0.9 * lim.a_max),
-            vf: a(lim.v_min, lim.v_max),
-            af: a(0.9 * lim.a_min, 0.9 * lim.a_max),
-            dp: a(-3.0, 3.0),
-            lim,
-            p_tol: 1e-8,
-        }
-    }
-
     /// The closed loop's slow retarget (README, closed-loop section): 3 DOF, limits 1 / 5 / 50.
     fn replay_problems() -> [PositionProblem; 3] {
         let p0 = [-0.44293, -0.05576, 0.56144];
@@ -428,7 +405,7 @@ mod tests {
             .and_then(|s| s.parse().ok())
             .unwrap_or(20_000);
         for i in 0..cases.max(4000) {
-            let mut pb = random_problem(&mut r);
+            let mut pb = PositionProblem::random(&mut r);
             pb.dp *= if i < 4000 {
                 0.3
             } else {
@@ -474,7 +451,7 @@ mod tests {
     fn target_at_rest_has_no_blocked_gap() {
         let mut r = SplitMix(3);
         for _ in 0..500 {
-            let mut pb = random_problem(&mut r);
+            let mut pb = PositionProblem::random(&mut r);
             (pb.vf, pb.af) = (0.0, 0.0);
             let s = step1(&pb).expect("step 1");
             let (_, n) = Gaps::new(&pb, &s).decide_all(&pb, &s);

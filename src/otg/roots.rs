@@ -139,6 +139,19 @@ fn cubic_eval(c: &[Real; 4], x: Real) -> (Real, Real) {
 /// most [`POLY_ITERATIONS`] safeguarded Newton steps, started from the closed-form root of
 /// the piece ([`cubic_closed_form`]) so that one or two steps usually reach the resolution.
 pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
+    roots_in_pieces(c, lo, hi, out, true)
+}
+
+/// [`cubic_roots_in`], each piece's Newton started from the closed-form root when
+/// `closed_form_start`, else from the secant point (the tests' reference path).
+#[inline]
+fn roots_in_pieces(
+    c: &[Real; 4],
+    lo: Real,
+    hi: Real,
+    out: &mut [Real; 3],
+    closed_form_start: bool,
+) -> usize {
     let mut pts = [lo, 0.0, 0.0, hi];
     let mut n = 1;
     let (crit, nc) = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
@@ -161,8 +174,12 @@ pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real;
         } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
             // The piece lies between critical points: its root is the one of rank
             // `#critical points ≤ a` among the real roots (they interlace).
-            let rank = crit[..nc].iter().filter(|&&x| x <= a).count();
-            let start = cubic_closed_form(c, rank);
+            let start = if closed_form_start {
+                let rank = crit[..nc].iter().filter(|&&x| x <= a).count();
+                cubic_closed_form(c, rank)
+            } else {
+                Real::NAN
+            };
             out[count] = safe_newton(c, a, b, fa, fb, start);
             count += 1;
         }
@@ -336,32 +353,7 @@ mod tests {
     /// The roots of `cubic_roots_in` with the secant start alone (the numerical path
     /// before the closed-form start).
     fn roots_by_secant(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
-        let mut pts = [lo, 0.0, 0.0, hi];
-        let mut n = 1;
-        let (crit, nc) = quadratic_roots(3.0 * c[3], 2.0 * c[2], c[1]);
-        for &x in &crit[..nc] {
-            if x > lo && x < hi {
-                pts[n] = x;
-                n += 1;
-            }
-        }
-        pts[n] = hi;
-        n += 1;
-        let mut count = 0;
-        let (mut fa, _) = cubic_eval(c, lo);
-        for k in 1..n {
-            let (a, b) = (pts[k - 1], pts[k]);
-            let (fb, _) = cubic_eval(c, b);
-            if k < n - 1 && fb == 0.0 {
-                out[count] = b;
-                count += 1;
-            } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
-                out[count] = safe_newton(c, a, b, fa, fb, Real::NAN);
-                count += 1;
-            }
-            fa = fb;
-        }
-        count
+        roots_in_pieces(c, lo, hi, out, false)
     }
 
     #[test]

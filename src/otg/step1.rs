@@ -115,6 +115,27 @@ impl PositionProblem {
         }
     }
 
+    /// Tests: a random problem with the start acceleration and target inside the limits.
+    #[cfg(test)]
+    pub fn random(r: &mut crate::math::SplitMix) -> Self {
+        let lim = Limits {
+            v_max: r.range([0.2, 3.0]),
+            v_min: -r.range([0.2, 3.0]),
+            a_max: r.range([0.05, 3.0]),
+            a_min: -r.range([0.05, 3.0]),
+            j_max: r.range([0.2, 30.0]),
+        };
+        let mut a = |lo: Real, hi: Real| lo + (hi - lo) * r.uniform();
+        Self {
+            v0: a(lim.v_min, lim.v_max),
+            a0: a(0.9 * lim.a_min, 0.9 * lim.a_max),
+            vf: a(lim.v_min, lim.v_max),
+            af: a(0.9 * lim.a_min, 0.9 * lim.a_max),
+            dp: a(-3.0, 3.0),
+            lim,
+            p_tol: 1e-8,
+        }
+    }
     /// Tests: a move of `dp` from rest to rest under `lim` (final tolerance 1e-8).
     #[cfg(test)]
     pub fn rest_to_rest(dp: Real, lim: Limits) -> Self {
@@ -1220,33 +1241,12 @@ mod tests {
         }
     }
 
-    /// A random problem with the start acceleration and target inside the limits.
-    pub(super) fn random_problem(r: &mut crate::math::SplitMix) -> PositionProblem {
-        let lim = Limits {
-            v_max: r.range([0.2, 3.0]),
-            v_min: -r.range([0.2, 3.0]),
-            a_max: r.range([0.05, 3.0]),
-            a_min: -r.range([0.05, 3.0]),
-            j_max: r.range([0.2, 30.0]),
-        };
-        let mut a = |lo: Real, hi: Real| lo + (hi - lo) * r.uniform();
-        PositionProblem {
-            v0: a(lim.v_min, lim.v_max),
-            a0: a(0.9 * lim.a_min, 0.9 * lim.a_max),
-            vf: a(lim.v_min, lim.v_max),
-            af: a(0.9 * lim.a_min, 0.9 * lim.a_max),
-            dp: a(-3.0, 3.0),
-            lim,
-            p_tol: 1e-8,
-        }
-    }
-
     #[test]
     fn slope_is_the_derivative_of_the_displacement() {
         let mut r = crate::math::SplitMix(7);
         let mut checked = 0;
         for _ in 0..2000 {
-            let pb = random_problem(&mut r);
+            let pb = PositionProblem::random(&mut r);
             let mut pts = [0.0; 8];
             let n = pb.breakpoints(&mut pts);
             for k in 0..n - 1 {
@@ -1311,7 +1311,7 @@ mod tests {
         let mut r = crate::math::SplitMix(31);
         let mut roots = 0;
         for _ in 0..3000 {
-            let mut pb = random_problem(&mut r);
+            let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
             let mut pts = [0.0; 8];
             let n = pb.breakpoints(&mut pts);
@@ -1352,7 +1352,7 @@ mod tests {
         let mut r = crate::math::SplitMix(11);
         let mut found = 0;
         for _ in 0..2000 {
-            let pb = random_problem(&mut r);
+            let pb = PositionProblem::random(&mut r);
             let mut pts = [0.0; 8];
             let n = pb.breakpoints(&mut pts);
             for k in 0..n - 1 {
@@ -1394,7 +1394,7 @@ mod tests {
         let mut r = crate::math::SplitMix(5);
         let mut changes = 0;
         for _ in 0..400 {
-            let mut pb = random_problem(&mut r);
+            let mut pb = PositionProblem::random(&mut r);
             // Targets that move make several roots (blocked intervals) common.
             pb.dp *= 0.3;
             let s = step1(&pb).expect("step 1");
@@ -1427,7 +1427,7 @@ mod tests {
         let mut r = crate::math::SplitMix(17);
         let (mut changes, mut kept, mut missed) = (0, 0, 0);
         for _ in 0..1500 {
-            let mut pb = random_problem(&mut r);
+            let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
             let s = step1(&pb).expect("step 1");
             for (tail, q) in [(false, pb), (true, pb.reversed())] {
@@ -1520,7 +1520,7 @@ mod tests {
         let mut r = crate::math::SplitMix(23);
         let (mut checked, mut bad) = (0, 0);
         for _ in 0..3000 {
-            let pb = random_problem(&mut r);
+            let pb = PositionProblem::random(&mut r);
             for sg in [1.0, -1.0] {
                 let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
                     continue;
@@ -1574,7 +1574,7 @@ mod tests {
         let mut r = crate::math::SplitMix(31);
         let (mut skipped, mut found) = (0, 0);
         for i in 0..6000 {
-            let mut pb = random_problem(&mut r);
+            let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
             match i % 3 {
                 0 => pb.af = 0.0,
