@@ -85,8 +85,9 @@
 //!   failed last is tried first), every search has a fixed number of grid points and every
 //!   root finder a fixed iteration cap. [`Trajectory::work`] counts what one calculation did.
 //! - Speed: step 1 isolates the roots of the displacement exactly per smooth piece (its
-//!   stationary points come from a polynomial of degree ≤ 3), then one bounded Brent per
-//!   monotone part; the whole `update` is still about 2× slower than rsruckig's closed forms.
+//!   stationary points come from a polynomial of degree ≤ 3), then one bracketed Newton per
+//!   monotone part; the whole `update` is still about 1.3× (instructions) to 1.4–1.8× (time)
+//!   slower than rsruckig's closed forms (README, OTG section).
 
 // Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
 #![allow(clippy::needless_range_loop)]
