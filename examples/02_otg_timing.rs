@@ -4,10 +4,8 @@
 //!
 //! `cargo run --release --example 02_otg_timing [inputs per DOF count, default 20000]`
 //!
-//! `... 02_otg_timing missed [scale, default 1]` instead counts, over the families' CI cases
-//! (the default counts of `tests/otg_families.rs` times `scale`, same seeds, one calculation
-//! per case or tracking cycle), how often the calculation needed step 2's missed-root search
-//! (a blocked interval step 1 did not report) and how many durations it tried.
+//! What the calculations do over the families' CI cases (missed-root searches, durations
+//! tried, every other `CalculationWork` counter): `10_otg_tail work`.
 
 #[path = "../tests/common/mod.rs"]
 #[macro_use]
@@ -17,9 +15,7 @@ mod common;
 use std::hint::black_box;
 use std::time::Instant;
 
-use common::case::Case;
 use common::families::Family;
-use common::tracking::{TargetStream, Tracking};
 use common::{case_rng, ours, ruckig};
 use otg_servo::otg::{Otg, OtgOutput, OtgStatus};
 use rsruckig::prelude::{OutputParameter, Ruckig, RuckigResult, ThrowErrorHandler};
@@ -91,104 +87,7 @@ fn run<const N: usize>(n: usize) -> (Stats, Stats, usize, usize) {
     )
 }
 
-/// `(calculations, with a missed-root search, missed-root searches, durations tried)`.
-#[derive(Default)]
-struct Missed {
-    calcs: u64,
-    calcs_missed: u64,
-    searches: u64,
-    tried: u64,
-}
-
-impl Missed {
-    fn add<const N: usize>(&mut self, out: &OtgOutput<N>) {
-        let w = out.trajectory.work();
-        self.calcs += 1;
-        self.calcs_missed += u64::from(w.missed_root > 0);
-        self.searches += u64::from(w.missed_root);
-        self.tried += u64::from(w.durations_tried);
-    }
-}
-
-fn missed_case<const N: usize>(family: Family, index: u64, m: &mut Missed) {
-    let mut rng = case_rng(family.seed(), index);
-    let _ = family.dofs(&mut rng);
-    let case: Case<N> = family.draw(&mut rng);
-    let mut otg = Otg::<N>::new(0.001);
-    let mut out = OtgOutput::<N>::default();
-    let _ = otg.update(&ours::to_input(&case), &mut out);
-    m.add(&out);
-}
-
-fn missed_episode<const N: usize>(setup: Tracking, index: u64, m: &mut Missed) {
-    let mut c = Case::<N>::default();
-    let mut stream = TargetStream::new(setup, index, &mut c);
-    let mut otg = Otg::<N>::new(0.001);
-    let mut out = OtgOutput::<N>::default();
-    let mut input = ours::to_input(&c);
-    for _ in 0..1000 {
-        stream.next(&mut c);
-        input.target_position = c.pf;
-        input.target_velocity = c.vf;
-        input.target_acceleration = c.af;
-        let _ = otg.update(&input, &mut out);
-        if out.new_calculation {
-            m.add(&out);
-        }
-        out.pass_to_input(&mut input);
-    }
-}
-
-fn missed(scale: f64) {
-    println!("missed-root searches over the families' cases (scale {scale})");
-    println!("| family | calculations | with a missed-root search | searches | durations tried |");
-    println!("|---|---|---|---|---|");
-    let mut total = Missed::default();
-    let mut print = |name: &str, m: &Missed| {
-        println!(
-            "| {name} | {} | {} | {} | {} |",
-            m.calcs, m.calcs_missed, m.searches, m.tried
-        );
-        total.calcs += m.calcs;
-        total.calcs_missed += m.calcs_missed;
-        total.searches += m.searches;
-        total.tried += m.tried;
-    };
-    let defaults = [34_000, 10_000, 40_000, 8_000, 10_000, 20_000, 8_000, 10_000];
-    for (family, default) in Family::ALL.into_iter().zip(defaults) {
-        let mut m = Missed::default();
-        for index in 0..(default as f64 * scale) as u64 {
-            let mut rng = case_rng(family.seed(), index);
-            let dofs = family.dofs(&mut rng);
-            with_dofs!(dofs, missed_case(family, index, &mut m));
-        }
-        print(family.name(), &m);
-    }
-    let mut m = Missed::default();
-    for index in 0..((60_000.0 * scale) as u64).div_ceil(1000) {
-        let dofs = [1, 3, 6, 7][index as usize % 4];
-        with_dofs!(dofs, missed_episode(Tracking::Random, index, &mut m));
-    }
-    print("tracking", &m);
-    let mut m = Missed::default();
-    for index in 0..((20_000.0 * scale) as u64).div_ceil(1000) {
-        missed_episode::<3>(Tracking::Paper, index, &mut m);
-    }
-    print("tracking_paper", &m);
-    println!(
-        "| total | {} | {} | {} | {} |",
-        total.calcs, total.calcs_missed, total.searches, total.tried
-    );
-}
-
 fn main() {
-    if std::env::args().nth(1).as_deref() == Some("missed") {
-        let scale = std::env::args()
-            .nth(2)
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(1.0);
-        return missed(scale);
-    }
     let n: usize = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
