@@ -2,6 +2,9 @@
 CARGO ?= cargo
 # Optimized test profile with debug assertions (see Cargo.toml).
 PROFILE ?= test-opt
+# One profile and one feature set for every target: the dependencies (OpenCV's generated
+# bindings above all) are then built once, and clippy / rustdoc reuse their build scripts.
+FEATURES ?= --all-features
 
 .PHONY: deps build run test lint bench
 
@@ -9,19 +12,19 @@ deps:
 	@bash .ci/install-deps.sh
 
 build: deps
-	$(CARGO) build --profile $(PROFILE) --all-targets
+	$(CARGO) build --profile $(PROFILE) $(FEATURES) --all-targets
 
 run: deps
-	$(CARGO) run --profile $(PROFILE) -- run examples/scenarios/paper.toml --out results
+	$(CARGO) run --profile $(PROFILE) $(FEATURES) -- run examples/scenarios/paper.toml --out results
 
 test: deps
-	$(CARGO) test --profile $(PROFILE) --all-targets
-	$(CARGO) test --profile $(PROFILE) --doc
+	$(CARGO) test --profile $(PROFILE) $(FEATURES) --all-targets
+	$(CARGO) test --profile $(PROFILE) $(FEATURES) --doc
 
 lint:
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --all-targets --all-features -- -D warnings
-	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --all-features
+	$(CARGO) clippy --profile $(PROFILE) $(FEATURES) --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --profile $(PROFILE) $(FEATURES) --no-deps
 
 bench: deps
-	$(CARGO) bench
+	$(CARGO) bench $(FEATURES)
