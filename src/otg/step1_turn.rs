@@ -3,7 +3,9 @@
 //! time-optimal transition to the target; the tail family is its time reverse).
 
 use super::profile::integrate;
-use super::roots::{brent, cubic_roots_in};
+#[cfg(test)]
+use super::roots::brent;
+use super::roots::{MAX_ITERATIONS, cubic_roots_in, quadratic_roots};
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use super::transition::{Transition, transition};
 use crate::Real;
@@ -29,12 +31,13 @@ impl PositionProblem {
     /// start change `(δv, δa)` by `(T·δv + T²/2·δa, δv + T·δa, δa)`; the durations re-time so
     /// that the end velocity and acceleration stay (and, with a plateau, so that the first
     /// segment still ends at the limit).
+    #[cfg(test)]
     pub fn head_slope(&self, s: Real, a1: Real) -> Real {
         self.head_with_slope(s, a1).2
     }
 
     /// `(D, T, dD/da1)` of [`Self::head`] without plateau: one evaluation for both.
-    #[inline]
+    #[cfg(test)]
     pub fn head_with_slope(&self, s: Real, a1: Real) -> (Real, Real, Real) {
         let jm = self.lim.j_max;
         let (d, t, tau, tr) = self.head(s, a1, 0.0);
@@ -46,6 +49,7 @@ impl PositionProblem {
 
 /// `(∂X/∂v, ∂X/∂a)` of a transition's displacement `X` with respect to its start state
 /// `(v, a)` (see [`PositionProblem::head_slope`]).
+#[cfg(test)]
 fn transition_partials(tr: &Transition, v: Real, a: Real) -> (Real, Real) {
     let t = tr.t;
     let j = tr.j;
@@ -122,14 +126,6 @@ pub(super) fn turns_add_nothing(pb: &PositionProblem, s: &Step1) -> bool {
     dp.abs() - tol >= v0.abs().max(vf.abs()) * best * (1.0 + 1e-9)
 }
 
-/// Grid cells of the turning-acceleration range of the head / tail families (further split
-/// by [`turn_splits`] and at turning points; the plateau range is split exactly, see
-/// [`plateau_splits`]).
-const TURN_SAMPLES: usize = 4;
-
-/// Slopes `|dD/da1|` at or below this [s²] count as zero when looking for turning points.
-const SLOPE_FLOOR: Real = 1e-12;
-
 /// The parameter ranges of the head family of sign `s` (±1): `a1` from `a0` to the returned
 /// `hi` without plateau, then (only when `hi` is the acceleration limit) the plateau time at
 /// the limit in `[0, tp_end]` (`tp_end ≤ 0`: no plateau range). `None`: no such profile.
@@ -161,44 +157,536 @@ fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
     Some(((pb.a0, hi), tp_end))
 }
 
-/// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
-/// candidates of the original).
+/// The head family of sign `s` mirrored so that its first segment rises: start `(V0, A0)`
+/// and target `(Vf, Af)` (each times `s`), the limit `L > 0` on the side of the first
+/// segment and the far limit `M > 0`, jerk `J`, and `c = (Af² − A0²)/2 + J·(V0 − Vf)`. A
+/// turning acceleration `a1` is `x = s·a1` here; `dD/da1 = dD_m/dx` (`D = s·D_m`).
+#[derive(Clone, Copy, Debug)]
+struct Mirrored {
+    /// The sign `s`.
+    s: Real,
+    a0: Real,
+    af: Real,
+    v0: Real,
+    vf: Real,
+    jm: Real,
+    big_l: Real,
+    big_m: Real,
+    c: Real,
+}
+
+/// The shape of the inner transition of a head profile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Inner {
+    /// It goes on in the direction of the first segment: the profile is that of a later
+    /// turning acceleration (or plateau time), so `D` is constant.
+    Continue,
+    /// It turns back to a peak `−u` (mirrored) without plateau.
+    Turn,
+    /// It turns back to a plateau at the far limit `−M`.
+    TurnPlateau,
+}
+
+impl Inner {
+    /// The shape of the transition `tr` after a first segment of sign `s`.
+    #[inline]
+    fn of(tr: &Transition, s: Real) -> Self {
+        if tr.j[0] * s > 0.0 {
+            Self::Continue
+        } else if tr.t[1] > 0.0 {
+            Self::TurnPlateau
+        } else {
+            Self::Turn
+        }
+    }
+}
+
+impl Mirrored {
+    #[inline]
+    fn new(pb: &PositionProblem, s: Real) -> Self {
+        let l = &pb.lim;
+        let (big_l, big_m) = if s > 0.0 {
+            (l.a_max, -l.a_min)
+        } else {
+            (-l.a_min, l.a_max)
+        };
+        let (a0, af, v0, vf, jm) = (s * pb.a0, s * pb.af, s * pb.v0, s * pb.vf, l.j_max);
+        Self {
+            s,
+            a0,
+            af,
+            v0,
+            vf,
+            jm,
+            big_l,
+            big_m,
+            c: 0.5 * (af * af - a0 * a0) + jm * (v0 - vf),
+        }
+    }
+
+    /// The shape of the inner transition at turning acceleration `x` without plateau, by the
+    /// case split of [`transition`]: it goes on when `Vf − v1` is at least the direct change
+    /// `(x + Af)·|Af − x|/(2J)` (`v1 = V0 + (x² − A0²)/(2J)`), and else turns, with a plateau
+    /// when its peak `u = √(x² + c)` exceeds `M`.
+    #[inline]
+    fn shape_at(&self, x: Real) -> Inner {
+        let v1 = self.v0 + (x * x - self.a0 * self.a0) / (2.0 * self.jm);
+        let direct = (x + self.af) * 0.5 * (self.af - x).abs() / self.jm;
+        if self.vf - v1 >= direct {
+            Inner::Continue
+        } else if x * x + self.c > self.big_m * self.big_m {
+            Inner::TurnPlateau
+        } else {
+            Inner::Turn
+        }
+    }
+
+    /// `J²·N0` and `J²·N1` of the turning shape without plateau, where `D = P0 + P1·u` with
+    /// polynomials `P0`, `P1` in `x` and `u = √(x² + c)`, so `dD/dx = N0/u + N1`:
+    /// `N0 = x·(6x² − 3A0² + Af² + 6J·V0 − 2J·Vf)/(2J²)`, `N1 = (3x² − A0² + 2J·V0)/J²`.
+    #[inline]
+    fn turn_numerators(&self, x: Real) -> (Real, Real) {
+        let (a0, af, jm) = (self.a0, self.af, self.jm);
+        let n0 = 0.5
+            * x
+            * (6.0 * x * x - 3.0 * a0 * a0 + af * af + 6.0 * jm * self.v0 - 2.0 * jm * self.vf);
+        let n1 = 3.0 * x * x - a0 * a0 + 2.0 * jm * self.v0;
+        (n0, n1)
+    }
+
+    /// `dD/da1` at turning acceleration `x` (mirrored) without plateau, for the shape `shape`
+    /// (infinite where the turning peak `u` vanishes).
+    #[inline]
+    fn turn_slope(&self, shape: Inner, x: Real) -> Real {
+        let j2 = self.jm * self.jm;
+        match shape {
+            Inner::Continue => 0.0,
+            Inner::Turn => {
+                let u = (x * x + self.c).max(0.0).sqrt();
+                let (n0, n1) = self.turn_numerators(x);
+                (n0 / u + n1) / j2
+            }
+            Inner::TurnPlateau => {
+                let (m, a0) = (self.big_m, self.a0);
+                (m + x) * (2.0 * x * x + m * x + 2.0 * self.jm * self.v0 - a0 * a0) / (j2 * m)
+            }
+        }
+    }
+
+    /// The direction of `D − Δp` in `x` on the piece `(xa, xb)` between consecutive points of
+    /// [`Self::turn_points`]: `±1` where the closed-form slope at its middle is clear of
+    /// rounding, [`FLAT`] where the inner transition clearly goes on (`D` constant), `0` when
+    /// unknown (a piece of relative width below `1e-8`, such as the cell around a switch,
+    /// or a shape or slope within rounding of a change).
+    #[inline]
+    fn direction(&self, xa: Real, xb: Real) -> Real {
+        let x = 0.5 * (xa + xb);
+        if xb - xa <= 1e-8 * xa.abs().max(xb.abs()) + 1e-11 {
+            return 0.0;
+        }
+        let jm = self.jm;
+        let v1 = self.v0 + (x * x - self.a0 * self.a0) / (2.0 * jm);
+        let direct = (x + self.af) * 0.5 * (self.af - x).abs() / jm;
+        let margin = self.vf - v1 - direct;
+        let scale = self.vf.abs() + v1.abs() + direct.abs();
+        if margin.abs() <= 1e-9 * scale {
+            return 0.0;
+        }
+        if margin > 0.0 {
+            return FLAT;
+        }
+        let (m, a0) = (self.big_m, self.a0);
+        let (sum, size) = if x * x + self.c > m * m {
+            let q = 2.0 * x * x + m * x + 2.0 * jm * self.v0 - a0 * a0;
+            (
+                q,
+                2.0 * x * x + (m * x).abs() + (2.0 * jm * self.v0 - a0 * a0).abs(),
+            )
+        } else {
+            let u = (x * x + self.c).max(0.0).sqrt();
+            let (n0, n1) = self.turn_numerators(x);
+            (n0 / u + n1, (n0 / u).abs() + n1.abs())
+        };
+        if sum.abs() > 1e-9 * size {
+            self.s * sign_of(sum)
+        } else {
+            0.0
+        }
+    }
+
+    /// The direction of `D − Δp` in `tp` on the piece `(ta, tb)` between consecutive points
+    /// of [`plateau_splits`] (the plateau at `L` ending at the mirrored velocity
+    /// `v_tau + L·tp`), as [`Self::direction`] does for the turning range.
+    #[inline]
+    fn plateau_direction(&self, v_tau: Real, ta: Real, tb: Real) -> Real {
+        if tb - ta <= 1e-8 * ta.abs().max(tb.abs()) + 1e-11 {
+            return 0.0;
+        }
+        let (l, m, af, jm, vf) = (self.big_l, self.big_m, self.af, self.jm, self.vf);
+        let v1 = v_tau + l * 0.5 * (ta + tb);
+        let direct = (l + af) * 0.5 * (af - l).abs() / jm;
+        let margin = vf - v1 - direct;
+        if margin.abs() <= 1e-9 * (vf.abs() + v1.abs() + direct.abs()) {
+            return 0.0;
+        }
+        if margin > 0.0 {
+            return FLAT;
+        }
+        let u2 = 0.5 * (l * l + af * af) + jm * (v1 - vf);
+        let (sum, size) = if u2 > m * m {
+            let k = l * l + l * m;
+            (2.0 * jm * v1 + k, (2.0 * jm * v1).abs() + k)
+        } else {
+            let u = u2.max(0.0).sqrt();
+            let k1 = jm * vf + 0.5 * (l * l - af * af);
+            let k0 = l * (jm * vf - 0.5 * af * af);
+            let lead = u * u * (u + 1.5 * l);
+            (lead + k1 * u + k0, lead + (k1 * u).abs() + k0.abs())
+        };
+        if sum.abs() > 1e-9 * size {
+            self.s * sign_of(sum)
+        } else {
+            0.0
+        }
+    }
+
+    /// `D` (mirrored) at turning acceleration `x` without plateau from its closed form, with
+    /// a bound of its rounding: `None` where the inner transition goes on or is within rounding
+    /// of the switch (then only [`PositionProblem::head`] tells). Turning without plateau,
+    /// `J²·D = J²·(P0 + P1·u)` with `3J²·P0 = A0³ − 3A0²·x − 3J·A0·V0 − Af³ + 3J·Af·Vf +
+    /// 6J·V0·x + 3x³` and `2J²·P1 = 2x² − A0² − Af² + 2J·(V0 + Vf)`; with a plateau at `−M`,
+    /// `J²·D = C0 + (2J·V0 − A0²)·x + (M² + 2J·V0 − A0²)/(2M)·x² + x³ + x⁴/(2M)` (`C0` below).
+    /// Every term is a product of velocities `W` and accelerations `A` of the problem of the
+    /// size of `W·A/J`, `A³/J²` or `W²/M` at most, which bounds the rounding.
+    #[inline]
+    fn turn_displacement(&self, x: Real) -> Option<(Real, Real)> {
+        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let inv_j = 1.0 / jm;
+        let v1 = v0 + (x * x - a0 * a0) * 0.5 * inv_j;
+        let direct = (x + af) * 0.5 * (af - x).abs() * inv_j;
+        let margin = vf - v1 - direct;
+        if margin >= -1e-12 * (vf.abs() + v1.abs() + direct.abs()) {
+            return None;
+        }
+        let a = a0.abs().max(af.abs()).max(x.abs()).max(m);
+        let w = v0.abs().max(vf.abs()).max(a * a * inv_j);
+        let size = w * a * inv_j + a * a * a * inv_j * inv_j;
+        let u2 = x * x + self.c;
+        let inv_j2 = inv_j * inv_j;
+        if u2 > m * m {
+            let (a02, af2) = (a0 * a0, af * af);
+            let c0 = (3.0 * a02 * a02 + 8.0 * a02 * a0 * m
+                - 12.0 * a02 * jm * v0
+                - 6.0 * a02 * m * m
+                - 24.0 * a0 * jm * m * v0
+                - 3.0 * af2 * af2
+                - 8.0 * af2 * af * m
+                + 12.0 * af2 * jm * vf
+                - 6.0 * af2 * m * m
+                + 24.0 * af * jm * m * vf
+                + 12.0 * jm * jm * (v0 * v0 - vf * vf)
+                + 12.0 * jm * m * m * (v0 + vf))
+                / (24.0 * m);
+            let w0 = 2.0 * jm * v0 - a02;
+            let poly = c0 + x * (w0 + x * ((m * m + w0) / (2.0 * m) + x * (1.0 + x / (2.0 * m))));
+            Some((poly * inv_j2, 1e-12 * (size + w * w / m)))
+        } else {
+            let u = u2.max(0.0).sqrt();
+            let p0 = (a0 * a0 * a0 - 3.0 * a0 * a0 * x - 3.0 * jm * a0 * v0 - af * af * af
+                + 3.0 * jm * af * vf
+                + 6.0 * jm * v0 * x
+                + 3.0 * x * x * x)
+                * (inv_j2 / 3.0);
+            let p1 = (2.0 * x * x - a0 * a0 - af * af + 2.0 * jm * (v0 + vf)) * (0.5 * inv_j2);
+            Some((p0 + p1 * u, 1e-12 * size))
+        }
+    }
+
+    /// `dD_m/dtp` on the plateau at `L` for the shape `shape`, where the plateau ends at the
+    /// (mirrored) velocity `v1`: turning without plateau (peak `u`,
+    /// `u² = (L² + Af²)/2 + J·(v1 − Vf)`), `J·u·dD/dtp = u³ + 3L/2·u² + (J·Vf + L²/2 −
+    /// Af²/2)·u + L·(J·Vf − Af²/2)`; with a plateau at `−M`, `(L + M)·(2J·v1 + L² + L·M)/(2J·M)`.
+    #[inline]
+    fn plateau_slope(&self, shape: Inner, v1: Real) -> Real {
+        let (l, m, af, jm, vf) = (self.big_l, self.big_m, self.af, self.jm, self.vf);
+        match shape {
+            Inner::Continue => 0.0,
+            Inner::Turn => {
+                let u = (0.5 * (l * l + af * af) + jm * (v1 - vf)).max(0.0).sqrt();
+                let k1 = jm * vf + 0.5 * (l * l - af * af);
+                let k0 = l * (jm * vf - 0.5 * af * af);
+                (u * (u * (u + 1.5 * l) + k1) + k0) / (jm * u)
+            }
+            Inner::TurnPlateau => (l + m) * (2.0 * jm * v1 + l * l + l * m) / (2.0 * jm * m),
+        }
+    }
+
+    /// The points strictly inside `(x_lo, x_hi)` (mirrored turning accelerations) that split
+    /// `D` into monotone pieces, ascending; returns the count (≤ 10). `D` is smooth between
+    /// changes of the inner shape, and its stationary points on each shape are roots of
+    /// polynomials:
+    /// - *continue / turn switch* (where `D` may jump: one point `1e-9` relative on each
+    ///   side): on the branch `x < Af` the switch condition does not depend on `x`; on
+    ///   `x ≥ Af` it reads `2x² = 2J·(Vf − V0) + A0² + Af²`;
+    /// - *plateau onset* of the turn: `x² + c = M²`;
+    /// - *turn without plateau*: `dD/dx = 0` means `N0 = −N1·u`; squared, `N0² − N1²·(x² +
+    ///   c) = −c/(2J⁴)·(6y² + (14J·V0 + 2J·Vf − 7A0² − Af²)·y + 2·(A0² − 2J·V0)²)` with
+    ///   `y = x²` (the factor `c` divided out, so that `c → 0` keeps its roots); the roots of
+    ///   the difference `N0 = N1·u` are dropped;
+    /// - *turn with plateau*: `dD/dx ∝ (M + x)·(2x² + M·x + 2J·V0 − A0²)`.
+    ///
+    /// Each stationary point is kept where its shape holds (`shape_at`); extra points cost one
+    /// evaluation, a missing one could hide two roots.
+    fn turn_points(&self, x_lo: Real, x_hi: Real, out: &mut [Real; 10]) -> usize {
+        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let mut n = 0;
+        let mut push = |out: &mut [Real; 10], x: Real| {
+            if x > x_lo && x < x_hi && n < out.len() {
+                out[n] = x;
+                n += 1;
+            }
+        };
+        let sw = jm * (vf - v0) + 0.5 * (a0 * a0 + af * af);
+        if sw >= 0.0 {
+            let r = sw.sqrt();
+            for x in [r, -r] {
+                if x >= af {
+                    let gap = 1e-9 * x.abs() + 1e-12;
+                    push(out, x - gap);
+                    push(out, x + gap);
+                }
+            }
+        }
+        let onset = m * m - self.c;
+        if onset >= 0.0 {
+            let r = onset.sqrt();
+            for x in [r, -r] {
+                if self.shape_at(x) != Inner::Continue {
+                    push(out, x);
+                }
+            }
+        }
+        let w = a0 * a0 - 2.0 * jm * v0;
+        let (ys, ny) = quadratic_roots(
+            6.0,
+            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
+            2.0 * w * w,
+        );
+        for &y in &ys[..ny] {
+            if y < 0.0 {
+                continue;
+            }
+            let r = y.sqrt();
+            for x in [r, -r] {
+                if x <= x_lo || x >= x_hi || self.shape_at(x) != Inner::Turn {
+                    continue;
+                }
+                let u = (x * x + self.c).max(0.0).sqrt();
+                let (n0, n1) = self.turn_numerators(x);
+                if (n0 + n1 * u).abs() <= (n0 - n1 * u).abs() {
+                    push(out, x);
+                }
+            }
+        }
+        let (xs, nx) = quadratic_roots(2.0, m, 2.0 * jm * v0 - a0 * a0);
+        for &x in &xs[..nx] {
+            if x > x_lo && x < x_hi && self.shape_at(x) == Inner::TurnPlateau {
+                push(out, x);
+            }
+        }
+        // Insertion sort (n ≤ 10).
+        for i in 1..n {
+            let mut k = i;
+            while k > 0 && out[k - 1] > out[k] {
+                out.swap(k - 1, k);
+                k -= 1;
+            }
+        }
+        n
+    }
+}
+
+/// The direction of a piece on which `D` is constant (it joins a run of either direction).
+const FLAT: Real = 2.0;
+
+/// `+1` / `-1` for `x` positive / negative, `0` for zero (NaN: `0`).
+#[inline]
+fn sign_of(x: Real) -> Real {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// One evaluation of `D − Δp` on a monotone parameter range: `(g, T, dg/dx, rounding of g)`.
+type Point = (Real, Real, Real, Real);
+
+/// The root of `g` in `[a, b]` (`a < b`), where `g` is monotone and `ga = g(a)`, `gb = g(b)`
+/// have opposite signs, as `(x, T, g)` of the evaluated point of smallest residual: Newton
+/// steps with the closed-form slope kept inside the shrinking bracket (bisection otherwise),
+/// from the secant point, as [`PositionProblem::peak_root`] does for the peak family. It stops
+/// when `g` is within the rounding of its evaluation, when the bracket reaches the resolution
+/// of `x`, or when the step does and `g` is within 64 times that rounding (a tiny step with a
+/// larger residual bisects: near a vanishing turning peak `u` the slope grows without bound);
+/// at most [`MAX_ITERATIONS`] evaluations.
+fn monotone_root(
+    f: impl Fn(Real) -> Point,
+    mut a: Real,
+    mut b: Real,
+    ga: Real,
+    gb: Real,
+) -> (Real, Real, Real) {
+    let rising = ga < 0.0;
+    let (mut fa, mut fb) = (ga, gb);
+    let mut x = a - ga * (b - a) / (gb - ga);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
+    let mut best = (Real::INFINITY, x, Real::NAN, Real::NAN);
+    for _ in 0..MAX_ITERATIONS {
+        let (g, t, d, noise) = f(x);
+        if g.abs() < best.0 {
+            best = (g.abs(), x, t, g);
+        }
+        if g.abs() <= noise {
+            return (x, t, g);
+        }
+        if (g < 0.0) == rising {
+            (a, fa) = (x, g);
+        } else {
+            (b, fb) = (x, g);
+        }
+        let newton = x - g / d;
+        let next = if newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+        if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
+            break;
+        }
+        if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
+            if g.abs() <= 64.0 * noise {
+                return (x, t, g);
+            }
+            x = 0.5 * (a + b);
+        } else {
+            x = next;
+        }
+    }
+    // A bracket end never evaluated here (an end of the range) may be closer.
+    let xe = if fa.abs() < fb.abs() { a } else { b };
+    if fa.abs().min(fb.abs()) < best.0 {
+        let (g, t, _, _) = f(xe);
+        return (xe, t, g);
+    }
+    (best.1, best.2, best.3)
+}
+
+/// The roots of `g = D − Δp` on `[x_lo, x_hi]`, split at the ascending points `pts` into
+/// monotone pieces, each passed to `add` as `(x, T, g)`; returns `g(x_hi)` (NaN when it was
+/// not evaluated: only when `need_hi` is false).
 ///
-/// The turning acceleration `a1` (no plateau) is cut into cells by [`turn_splits`] (a grid of
-/// [`TURN_SAMPLES`] cells plus both sides of the continue/turn switch, where `D` jumps); a
-/// cell whose end slopes ([`PositionProblem::head_slope`]) differ in sign is split again at
-/// the turning point of `D` (Brent on the slope). This is not a proof of monotony: a cell
-/// with two turning points and the same end slopes can still hide two roots (none seen on
-/// the dense test `every_checked_sign_change_of_the_turn_range_is_a_candidate`). The
-/// plateau time at the limit is split into monotone pieces in closed form
-/// ([`plateau_splits`]), so no root there is lost. Each root is tested against its
-/// closed-form residual before `check`.
+/// As in step 1's peak family: consecutive pieces of one direction (`direction(xa, xb)`:
+/// `±1`, [`FLAT`] joins either, `0` unknown) form one run with at most one root, and only the
+/// ends of the runs are evaluated (`value`: `(g, T)`). A run on which `g` moves away from zero
+/// (or stays) holds no root and keeps the sign, so its right end is evaluated only when a
+/// later run needs it for a bracket. Each run with a sign change holds exactly one root, found
+/// by [`monotone_root`] (`point`: `g` with its slope). The left end's root (`g_lo = 0`) is the
+/// caller's.
+#[allow(clippy::too_many_arguments)]
+fn monotone_runs(
+    (x_lo, x_hi): (Real, Real),
+    pts: &[Real],
+    g_lo: Real,
+    need_hi: bool,
+    direction: impl Fn(Real, Real) -> Real,
+    value: impl Fn(Real) -> (Real, Real),
+    point: impl Fn(Real) -> Point,
+    mut add: impl FnMut(Real, Real, Real),
+) -> Real {
+    // The left end of the next run: `(x, g or NaN when not evaluated, sign of g)`.
+    let mut at = (x_lo, g_lo, sign_of(g_lo));
+    let mut step = |at: &mut (Real, Real, Real), xb: Real, dir: Real| {
+        let (xa, ga, sa) = *at;
+        if (xb != x_hi || !need_hi) && (dir == FLAT || sa * dir > 0.0) {
+            *at = (xb, Real::NAN, sa);
+            return;
+        }
+        let (gb, tb) = value(xb);
+        if gb == 0.0 {
+            add(xb, tb, gb);
+        } else if sa * gb < 0.0 {
+            let ga = if ga.is_nan() { value(xa).0 } else { ga };
+            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                let (x, t, g) = monotone_root(&point, xa, xb, ga, gb);
+                add(x, t, g);
+            }
+        }
+        *at = (xb, gb, sign_of(gb));
+    };
+    // The pending run `(direction, right end)`.
+    let mut run: Option<(Real, Real)> = None;
+    let n = pts.len();
+    for k in 0..=n {
+        let xa = if k == 0 { x_lo } else { pts[k - 1] };
+        let xb = if k == n { x_hi } else { pts[k] };
+        let dir = direction(xa, xb);
+        if let Some((rd, _)) = run {
+            if dir != 0.0 && (dir == rd || dir == FLAT || rd == FLAT) {
+                run = Some((if dir == FLAT { rd } else { dir }, xb));
+                continue;
+            }
+        }
+        if let Some((rd, re)) = run {
+            step(&mut at, re, rd);
+        }
+        if dir != 0.0 {
+            run = Some((dir, xb));
+        } else {
+            run = None;
+            step(&mut at, xb, 0.0);
+        }
+    }
+    if let Some((rd, re)) = run {
+        step(&mut at, re, rd);
+    }
+    at.1
+}
+
+/// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
+/// candidates of the original), each root isolated exactly.
+///
+/// The turning acceleration `a1` (no plateau) is split into monotone pieces of `D` in closed
+/// form ([`Mirrored::turn_points`]: the changes of the inner transition's shape and the
+/// stationary points of `D` on each shape, roots of quadratics); the plateau time at the
+/// limit likewise ([`plateau_splits`]). `D` is evaluated at the ends of the pieces only, and
+/// every piece with a sign change of `D − Δp` holds exactly one root, found by one bracketed
+/// Newton on the closed-form slope ([`monotone_root`]). The one gap in the proof is the
+/// continue / turn switch, whose closed-form position is rounded: the cell of relative width
+/// `2e-9` around it holds the jump of `D` and is searched as one piece. Each root is tested
+/// against its closed-form residual before `check`.
+#[inline(never)]
 pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: bool, out: &mut F) {
     let l = pb.lim;
+    let orig = if tail { pb.reversed() } else { *pb };
     for s in [1i8, -1] {
         let sf = Real::from(s);
+        let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
+            continue;
+        };
         let lim_a = if s > 0 { l.a_max } else { l.a_min };
         let fam = if tail {
             Family::Tail(s)
         } else {
             Family::Head(s)
         };
-        // The last evaluation `((a1, tp), T, D − Δp)`: a root found by Brent is its last
-        // evaluated point, whose duration and residual are then reused.
-        let last = core::cell::Cell::new(((Real::NAN, Real::NAN), Real::NAN, Real::NAN));
-        let eval = |a1: Real, tp: Real| {
-            let (d, t, _, _) = pb.head(sf, a1, tp);
-            last.set(((a1, tp), t, d - pb.dp));
-            d - pb.dp
-        };
-        let add = |out: &mut F, a1: Real, tp: Real, orig: &PositionProblem| {
-            let (key, t, g) = last.get();
-            let (t, g) = if key == (a1, tp) {
-                (t, g)
-            } else {
-                let (d, t, _, _) = pb.head(sf, a1, tp);
-                (t, d - pb.dp)
-            };
+        let mirrored = Mirrored::new(pb, sf);
+        // A root `(a1, tp)` with its duration and residual.
+        let mut add = |a1: Real, tp: Real, t: Real, g: Real| {
             // Closed-form end test first: `D` is the profile's end position up to rounding
             // far below the tolerance, so a root that misses `Δp` by twice the tolerance (a
             // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
@@ -211,130 +699,89 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 tc: tp,
                 duration: t,
             };
-            if check(orig, &c) {
+            if check(&orig, &c) {
                 out(c);
             }
         };
-        let orig = if tail { pb.reversed() } else { *pb };
-        let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
-            continue;
+        // `(g, T, dg/dx, rounding)` at the mirrored turning acceleration `x`, no plateau.
+        let at_turn = |x: Real| -> Point {
+            let (d, t, _, tr) = pb.head(sf, sf * x, 0.0);
+            let slope = sf * mirrored.turn_slope(Inner::of(&tr, sf), x);
+            let noise =
+                Real::EPSILON * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+            (d - pb.dp, t, slope, noise)
         };
         // D − Δp at `a1 = hi` without plateau, the start of the plateau range below.
         let mut at_hi: Option<Real> = None;
         if (hi - lo) * sf > 0.0 {
-            let g = |a1: Real| eval(a1, 0.0);
-            let slope = |a1: Real| pb.head_slope(sf, a1);
-            // One sub-interval `(xa, xb]`: a root where the sign changes.
-            let piece = |out: &mut F, xa: Real, ga: Real, xb: Real, gb: Real| {
-                if gb == 0.0 {
-                    add(out, xb, 0.0, &orig);
-                } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
-                    let x = brent(g, xa, xb, ga, gb);
-                    add(out, x, 0.0, &orig);
+            let (x_lo, x_hi) = (sf * lo, sf * hi);
+            let mut pts = [0.0; 10];
+            let n = mirrored.turn_points(x_lo, x_hi, &mut pts);
+            // `(D − Δp, T)` at a run end: the closed form where its sign is clear of its
+            // rounding (then `T` is not needed: NaN), else the head profile.
+            let value = |x: Real| {
+                if let Some((d, err)) = mirrored.turn_displacement(x) {
+                    let g = sf * d - pb.dp;
+                    if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
+                        return (g, Real::NAN);
+                    }
                 }
+                let (d, t, _, _) = pb.head(sf, sf * x, 0.0);
+                (d - pb.dp, t)
             };
-            // D − Δp and the slope at one point, from one evaluation of the head profile.
-            let g_and_slope = |a1: Real| {
-                let (d, t, sl) = pb.head_with_slope(sf, a1);
-                last.set(((a1, 0.0), t, d - pb.dp));
-                (d - pb.dp, sl)
-            };
-            let mut sp = [0.0; TURN_SAMPLES + 7];
-            let ns = turn_splits(pb, sf, lo, hi, &mut sp);
-            let mut xa = lo;
-            let (mut ga, mut da) = g_and_slope(xa);
-            for k in 0..=ns {
-                let xb = if k == ns { hi } else { sp[k] };
-                let (gb, db) = g_and_slope(xb);
-                // Slopes within rounding of zero (D constant while the inner transition
-                // continues) are no turning point.
-                if da.abs() > SLOPE_FLOOR && db.abs() > SLOPE_FLOOR && (da < 0.0) != (db < 0.0) {
-                    // A turning point of D inside the cell: split there, so that two
-                    // roots on either side of it are both seen.
-                    let xm = brent(slope, xa, xb, da, db);
-                    let gm = g(xm);
-                    piece(out, xa, ga, xm, gm);
-                    piece(out, xm, gm, xb, gb);
-                } else {
-                    piece(out, xa, ga, xb, gb);
-                }
-                xa = xb;
-                ga = gb;
-                da = db;
+            let (g_lo, t_lo) = value(x_lo);
+            if g_lo == 0.0 {
+                add(sf * x_lo, 0.0, t_lo, g_lo);
             }
-            at_hi = Some(ga);
+            at_hi = Some(monotone_runs(
+                (x_lo, x_hi),
+                &pts[..n],
+                g_lo,
+                tp_end > 0.0,
+                |xa, xb| mirrored.direction(xa, xb),
+                value,
+                at_turn,
+                |x, t, g| add(sf * x, 0.0, t, g),
+            ));
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
         if tp_end > 0.0 {
-            let g = |tp: Real| eval(lim_a, tp);
-            let mut xa = 0.0;
+            let (_, v_tau, _) = integrate(
+                0.0,
+                pb.v0,
+                pb.a0,
+                sf * l.j_max,
+                (sf * (lim_a - pb.a0) / l.j_max).max(0.0),
+            );
+            let at_plateau = |tp: Real| -> Point {
+                let (d, t, _, tr) = pb.head(sf, lim_a, tp);
+                let v1 = sf * (v_tau + lim_a * tp);
+                let slope = sf * mirrored.plateau_slope(Inner::of(&tr, sf), v1);
+                let noise = Real::EPSILON
+                    * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                (d - pb.dp, t, slope, noise)
+            };
+            let value = |tp: Real| {
+                let (d, t, _, _) = pb.head(sf, lim_a, tp);
+                (d - pb.dp, t)
+            };
             // With `afs > 0` the range above ended at `hi = lim_a`.
-            let mut ga = at_hi.unwrap_or_else(|| g(xa));
-            // Monotone sub-intervals of D(tp), see [`plateau_splits`]: only their ends are
-            // evaluated, and each with a sign change holds one root.
+            let g_lo = at_hi.unwrap_or_else(|| value(0.0).0);
+            // Monotone pieces of D(tp), see [`plateau_splits`].
             let mut sp = [0.0; 7];
             let ns = plateau_splits(pb, sf, tp_end, &mut sp);
-            for i in 0..=ns {
-                let xb = if i < ns { sp[i] } else { tp_end };
-                let gb = g(xb);
-                if gb == 0.0 {
-                    add(out, lim_a, xb, &orig);
-                } else if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
-                    let x = brent(g, xa, xb, ga, gb);
-                    add(out, lim_a, x, &orig);
-                }
-                xa = xb;
-                ga = gb;
-            }
+            monotone_runs(
+                (0.0, tp_end),
+                &sp[..ns],
+                g_lo,
+                false,
+                |ta, tb| mirrored.plateau_direction(sf * v_tau, ta, tb),
+                value,
+                at_plateau,
+                |tp, t, g| add(lim_a, tp, t, g),
+            );
         }
     }
-}
-
-/// The points strictly between `lo` and `hi` (ordered from `lo`) that split the turning range
-/// of the head family of sign `s` into cells: the grid of [`TURN_SAMPLES`] cells, and a point
-/// on each side of every switch of the inner transition between continuing and turning
-/// (where `D` jumps). Returns the count (≤ `TURN_SAMPLES + 3`).
-///
-/// With `v1 = v0 + s·(a1² − a0²)/(2J)` the switch is where `vf − v1` equals the direct change
-/// `(a1 + af)·|af − a1|/(2J)`; on the branch `σ = sign(af − a1)` that reads
-/// `(s − σ)·a1² = 2J·(vf − v0) + s·a0² − σ·af²` (no switch when `σ = s`).
-fn turn_splits(pb: &PositionProblem, s: Real, lo: Real, hi: Real, out: &mut [Real]) -> usize {
-    let jm = pb.lim.j_max;
-    let (a_lo, a_hi) = (lo.min(hi), lo.max(hi));
-    let mut n = 0;
-    let mut push = |out: &mut [Real], x: Real| {
-        if x > a_lo && x < a_hi && n < out.len() {
-            out[n] = x;
-            n += 1;
-        }
-    };
-    for k in 1..TURN_SAMPLES {
-        push(out, lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real));
-    }
-    let sigma = -s;
-    let rhs =
-        (2.0 * jm * (pb.vf - pb.v0) + s * pb.a0 * pb.a0 - sigma * pb.af * pb.af) / (s - sigma);
-    if rhs >= 0.0 {
-        let r = rhs.sqrt();
-        for x in [r, -r] {
-            // The branch holds: `sign(af − x) = σ`.
-            if (pb.af - x) * sigma >= 0.0 {
-                let gap = 1e-9 * x.abs() + 1e-12;
-                push(out, x - gap);
-                push(out, x + gap);
-            }
-        }
-    }
-    // Insertion sort, in the direction from `lo` to `hi`.
-    let dir = if hi >= lo { 1.0 } else { -1.0 };
-    for i in 1..n {
-        let mut k = i;
-        while k > 0 && (out[k - 1] - out[k]) * dir > 0.0 {
-            out.swap(k - 1, k);
-            k -= 1;
-        }
-    }
-    n
 }
 
 /// The points inside `(0, tp_end)` that split `D(tp) = head(s, lim_a, tp).0` into monotone
@@ -518,6 +965,211 @@ mod tests {
             }
         }
         (changes, kept, missed)
+    }
+
+    /// `dD/dtp` on the plateau range from the transition's partials (the numerical path of
+    /// [`PositionProblem::head_slope`]): `v1 + a_lim·∂X/∂v`.
+    fn plateau_slope_by_partials(pb: &PositionProblem, s: Real, tp: Real) -> Real {
+        let l = &pb.lim;
+        let lim_a = if s > 0.0 { l.a_max } else { l.a_min };
+        let (_, _, tau, tr) = pb.head(s, lim_a, tp);
+        let (_, v, _) = integrate(0.0, pb.v0, pb.a0, s * l.j_max, tau);
+        let v1 = v + lim_a * tp;
+        v1 + lim_a * transition_partials(&tr, v1, lim_a).0
+    }
+
+    #[test]
+    fn closed_form_turn_slopes_match_the_partials() {
+        // The closed-form slopes of `Mirrored` (by the shape of the evaluated transition)
+        // against the transition's partials, on both ranges of random problems.
+        let mut r = crate::math::SplitMix(41);
+        let (mut turn, mut plateau) = (0, 0);
+        for _ in 0..3000 {
+            let pb = PositionProblem::random(&mut r);
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), tp_end)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                let m = Mirrored::new(&pb, sg);
+                let lim_a = if sg > 0.0 { pb.lim.a_max } else { pb.lim.a_min };
+                for f in [0.07, 0.29, 0.53, 0.71, 0.97] {
+                    if (hi - lo) * sg > 0.0 {
+                        let a1 = lo + f * (hi - lo);
+                        let tr = pb.head(sg, a1, 0.0).3;
+                        let shape = Inner::of(&tr, sg);
+                        let closed = m.turn_slope(shape, sg * a1);
+                        let reference = pb.head_slope(sg, a1);
+                        let tol = 1e-9 * (1.0 + reference.abs());
+                        assert!(
+                            (closed - reference).abs() <= tol || shape == Inner::Continue,
+                            "{pb:?} s {sg} a1 {a1} {shape:?}: {closed} vs {reference}"
+                        );
+                        turn += usize::from(shape != Inner::Continue);
+                    }
+                    if tp_end > 0.0 {
+                        let tp = f * tp_end;
+                        let (_, _, tau, tr) = pb.head(sg, lim_a, tp);
+                        let shape = Inner::of(&tr, sg);
+                        let (_, v, _) = integrate(0.0, pb.v0, pb.a0, sg * pb.lim.j_max, tau);
+                        let closed = sg * m.plateau_slope(shape, sg * (v + lim_a * tp));
+                        let reference = plateau_slope_by_partials(&pb, sg, tp);
+                        let tol = 1e-9 * (1.0 + reference.abs() + (v + lim_a * tp).abs());
+                        assert!(
+                            (closed - reference).abs() <= tol || shape == Inner::Continue,
+                            "{pb:?} s {sg} tp {tp} {shape:?}: {closed} vs {reference}"
+                        );
+                        plateau += usize::from(shape != Inner::Continue);
+                    }
+                }
+            }
+        }
+        assert!(turn > 2000 && plateau > 1000, "{turn} {plateau}");
+    }
+
+    #[test]
+    fn turn_points_split_the_turning_range_into_monotone_pieces() {
+        // Between consecutive points of `turn_points`, the slope from the transition's
+        // partials keeps one sign on a dense grid (slopes within rounding of zero skipped).
+        let mut r = crate::math::SplitMix(43);
+        let mut pieces = 0;
+        for _ in 0..2000 {
+            let pb = PositionProblem::random(&mut r);
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                if (hi - lo) * sg <= 0.0 {
+                    continue;
+                }
+                let m = Mirrored::new(&pb, sg);
+                let (x_lo, x_hi) = (sg * lo, sg * hi);
+                let mut pts = [0.0; 10];
+                let n = m.turn_points(x_lo, x_hi, &mut pts);
+                let mut edges = [0.0; 12];
+                edges[0] = x_lo;
+                edges[1..=n].copy_from_slice(&pts[..n]);
+                edges[n + 1] = x_hi;
+                for k in 0..=n {
+                    let (a, b) = (edges[k], edges[k + 1]);
+                    assert!(a <= b, "{pb:?}: points not ascending {:?}", &edges[..n + 2]);
+                    pieces += 1;
+                    let mut sign = 0.0;
+                    for i in 1..300 {
+                        let x = a + (b - a) * (i as Real) / 300.0;
+                        let d = pb.head_slope(sg, sg * x);
+                        if d.abs() < 1e-9 * (1.0 + pb.head(sg, sg * x, 0.0).0.abs()) {
+                            continue;
+                        }
+                        if sign == 0.0 {
+                            sign = d.signum();
+                        } else if sign != d.signum() {
+                            panic!("{pb:?} s {sg}: slope changes sign at a1 = {}", sg * x);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(pieces > 3000, "{pieces}");
+    }
+
+    #[test]
+    fn monotone_root_gives_the_roots_of_brent() {
+        // On every monotone piece of both ranges with a sign change, the bracketed Newton
+        // root equals Brent's to a few ulp of the bracket, or lies within the rounding of
+        // D − Δp; its duration and residual are those of the head profile there.
+        let mut r = crate::math::SplitMix(47);
+        let mut roots = 0;
+        for _ in 0..3000 {
+            let mut pb = PositionProblem::random(&mut r);
+            pb.dp *= 0.3;
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                if (hi - lo) * sg <= 0.0 {
+                    continue;
+                }
+                let m = Mirrored::new(&pb, sg);
+                let (x_lo, x_hi) = (sg * lo, sg * hi);
+                let mut pts = [0.0; 10];
+                let n = m.turn_points(x_lo, x_hi, &mut pts);
+                let at = |x: Real| -> Point {
+                    let (d, t, _, tr) = pb.head(sg, sg * x, 0.0);
+                    let noise = Real::EPSILON
+                        * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                    (
+                        d - pb.dp,
+                        t,
+                        sg * m.turn_slope(Inner::of(&tr, sg), x),
+                        noise,
+                    )
+                };
+                let g = |x: Real| at(x).0;
+                let mut xa = x_lo;
+                for k in 0..=n {
+                    let xb = if k == n { x_hi } else { pts[k] };
+                    let (ga, gb) = (g(xa), g(xb));
+                    if ga != 0.0 && gb != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                        let (xn, tn, gn) = monotone_root(at, xa, xb, ga, gb);
+                        let xr = brent(g, xa, xb, ga, gb);
+                        assert_eq!((tn, gn), (at(xn).1, at(xn).0));
+                        let (d, _, _, tr) = pb.head(sg, sg * xn, 0.0);
+                        let noise = 4.0
+                            * Real::EPSILON
+                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                        let jump = xb - xa <= 1e-8 * (1.0 + xa.abs());
+                        assert!(
+                            (xn - xr).abs() <= 1e-13 * (1.0 + xa.abs().max(xb.abs()))
+                                || gn.abs() <= noise
+                                || jump,
+                            "{pb:?} s {sg} on [{xa}, {xb}]: Newton {xn}, Brent {xr}"
+                        );
+                        roots += usize::from(!jump);
+                    }
+                    xa = xb;
+                }
+            }
+        }
+        assert!(roots > 200, "{roots}");
+    }
+
+    #[test]
+    fn closed_form_turn_displacement_matches_the_head_profile() {
+        // The closed-form D of `Mirrored::turn_displacement` against `PositionProblem::head`
+        // (integrated segments), within its stated rounding bound, on random turning ranges.
+        let mut r = crate::math::SplitMix(53);
+        let (mut turn, mut plateau) = (0, 0);
+        for _ in 0..4000 {
+            let pb = PositionProblem::random(&mut r);
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                if (hi - lo) * sg <= 0.0 {
+                    continue;
+                }
+                let m = Mirrored::new(&pb, sg);
+                for f in [0.0, 0.11, 0.37, 0.5, 0.83, 1.0] {
+                    let a1 = lo + f * (hi - lo);
+                    let Some((d, err)) = m.turn_displacement(sg * a1) else {
+                        continue;
+                    };
+                    let (dh, _, _, tr) = pb.head(sg, a1, 0.0);
+                    assert!(
+                        (sg * d - dh).abs() <= err,
+                        "{pb:?} s {sg} a1 {a1}: closed form {} vs {dh} (bound {err})",
+                        sg * d
+                    );
+                    assert!(err <= 1e-9 * (1.0 + dh.abs()) + 1e-9, "{err} {dh}");
+                    if tr.t[1] > 0.0 {
+                        plateau += 1;
+                    } else {
+                        turn += 1;
+                    }
+                }
+            }
+        }
+        assert!(turn > 2000 && plateau > 200, "{turn} {plateau}");
     }
 
     #[test]
