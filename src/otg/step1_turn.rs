@@ -1,6 +1,34 @@
 //! Step 1's head / tail families: profiles whose acceleration turns without crossing zero
 //! (a first jerk segment to a turning acceleration `a1`, a plateau there, then the
 //! time-optimal transition to the target; the tail family is its time reverse).
+//!
+//! ## Exact root isolation
+//! Mirrored so that the first segment rises (`x = s·a1`, see `Mirrored`), the displacement
+//! `D(x)` of the head profile without plateau is smooth between changes of the inner
+//! transition's shape, and on each shape it has a closed form:
+//! - the transition *goes on* upward: the profile is that of a later `x`, `D` is constant;
+//! - it *turns* to a peak `−u`, `u = √(x² + c)`: `D = P0(x) + P1(x)·u` with cubic `P0` and
+//!   quadratic `P1`, so `D' = N0/u + N1`; the zeros of `D'` are roots of
+//!   `N0² − N1²·u² = −c/(2J⁴)·q(x²)` with `q` quadratic (the factor `c` divides out);
+//! - it turns to a *plateau* at the far limit: `D` is a quartic in `x` with
+//!   `D' ∝ (M + x)·(2x² + M·x + 2J·V0 − A0²)`.
+//!
+//! The shape changes (the continue / turn switch, a quadratic in `x`; the plateau onset
+//! `x² + c = M²`) and the stationary points on every shape (roots of quadratics) split the
+//! range into pieces on which `D` is monotone: that is the proof that each piece holds at most
+//! one root, and exactly one where `D − Δp` changes sign (checked by the dense-grid tests
+//! `turn_points_split_the_turning_range_into_monotone_pieces` and
+//! `every_checked_sign_change_of_the_turn_range_is_a_candidate`). The plateau time at the limit
+//! is split the same way by `plateau_splits`. Consecutive pieces of one direction form one
+//! run, as in the peak family of `step1.rs`; only run ends are evaluated, by the closed form
+//! where its sign is clear of its rounding bound (the head profile otherwise), and each root
+//! is found by a bracketed Newton on the closed-form slope (`monotone_root`). No grid, no
+//! Brent.
+//!
+//! What the proof does not cover: the closed-form switch position is rounded, so the cell of
+//! relative width `2e-9` around it (where `D` may jump) is searched as one piece; and where the
+//! switch condition holds identically (`c = 0` with `x < Af`, the transition exactly at the
+//! boundary between going on and turning) the shape is decided by rounding point by point.
 
 use super::profile::integrate;
 #[cfg(test)]
@@ -635,11 +663,12 @@ fn monotone_runs(
         let xa = if k == 0 { x_lo } else { pts[k - 1] };
         let xb = if k == n { x_hi } else { pts[k] };
         let dir = direction(xa, xb);
-        if let Some((rd, _)) = run {
-            if dir != 0.0 && (dir == rd || dir == FLAT || rd == FLAT) {
-                run = Some((if dir == FLAT { rd } else { dir }, xb));
-                continue;
-            }
+        if let Some((rd, _)) = run
+            && dir != 0.0
+            && (dir == rd || dir == FLAT || rd == FLAT)
+        {
+            run = Some((if dir == FLAT { rd } else { dir }, xb));
+            continue;
         }
         if let Some((rd, re)) = run {
             step(&mut at, re, rd);
@@ -723,9 +752,13 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 if let Some((d, err)) = mirrored.turn_displacement(x) {
                     let g = sf * d - pb.dp;
                     if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
+                        #[cfg(test)]
+                        tests::count_run_end(true);
                         return (g, Real::NAN);
                     }
                 }
+                #[cfg(test)]
+                tests::count_run_end(false);
                 let (d, t, _, _) = pb.head(sf, sf * x, 0.0);
                 (d - pb.dp, t)
             };
@@ -871,6 +904,49 @@ fn plateau_splits(pb: &PositionProblem, s: Real, tp_end: Real, out: &mut [Real; 
 mod tests {
     use super::super::step1::step1;
     use super::*;
+
+    thread_local! {
+        /// Run ends of the turning range evaluated `(by the closed form, by the head profile)`.
+        static RUN_ENDS: core::cell::Cell<(usize, usize)> = const { core::cell::Cell::new((0, 0)) };
+    }
+
+    /// Counts one run-end evaluation of the turning range (this thread).
+    pub(super) fn count_run_end(closed: bool) {
+        RUN_ENDS.with(|c| {
+            let (a, b) = c.get();
+            c.set(if closed { (a + 1, b) } else { (a, b + 1) });
+        });
+    }
+
+    #[test]
+    fn closed_form_run_ends_mostly_need_no_head_profile() {
+        // How often a run end of the turning range needs the head profile because the closed
+        // form is not trusted (the inner transition goes on, is within rounding of the
+        // switch, or D − Δp is within the closed form's rounding bound): random problems,
+        // a third of them near rest at the target (v, a, Δp scaled by 1e-6).
+        let mut r = crate::math::SplitMix(59);
+        RUN_ENDS.with(|c| c.set((0, 0)));
+        for i in 0..20_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            pb.dp *= 0.3;
+            if i % 3 == 0 {
+                for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
+                    *x *= 1e-6;
+                }
+            }
+            let _ = step1(&pb);
+        }
+        let (closed, head) = RUN_ENDS.with(|c| c.get());
+        eprintln!(
+            "turning-range run ends: {closed} by the closed form, {head} by the head profile"
+        );
+        // Measured: 45 032 by the closed form, 26 226 (37 %) by the head profile (the shape
+        // where the inner transition goes on has no closed form here yet).
+        assert!(
+            closed > 10_000 && head * 2 < closed + head,
+            "{closed} {head}"
+        );
+    }
 
     /// For the head family of the problem and of its reverse (the tail family): the sign
     /// changes of D − Δp on a dense grid of parameter range `range` (0: turning acceleration
