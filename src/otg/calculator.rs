@@ -45,6 +45,9 @@ pub struct CalculationWork {
     /// profile is known to exist (a step-1 candidate's duration, one above them all, or a gap
     /// where step 2 already found one); unreached on the test families.
     pub missed_root: u32,
+    /// Step-2 roots of the peak family where the bracketed Newton reached its iteration cap
+    /// and bounded Brent finished (`step2_newton`).
+    pub step2_fallback: u32,
     /// Gaps between a DOF's candidate durations shown blocked by step 2's failure (the ones
     /// the closed-form bound did not show are counted in `step2_infeasible`).
     pub gaps_blocked: u32,

@@ -106,6 +106,7 @@ mod roots;
 mod step1;
 mod step2;
 mod step2_bound;
+mod step2_newton;
 mod trajectory;
 mod transition;
 mod velocity;

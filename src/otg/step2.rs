@@ -3,8 +3,9 @@
 //! Same family as step 1 with a cruise at any velocity `vc ∈ [v_min, v_max]`: the halves take
 //! `T(vc)`, the cruise `T − T(vc) ≥ 0`, and the displacement
 //! `f(vc) = D(vc) + vc (T − T(vc))` must equal `Δp`. The set where `T(vc) ≤ T` is seeded with
-//! the step-1 candidates not longer than `T`; its boundaries are found by bounded Brent on
-//! `T(vc) − T`, and roots of `f − Δp` by bounded Brent between sign changes on a small grid.
+//! the step-1 candidates not longer than `T`; its boundaries (roots of `T(vc) − T`) and the
+//! roots of `f − Δp` between sign changes on a small grid are found by bracketed Newton on
+//! closed-form slopes (`step2_newton`; bounded Brent as its fallback).
 //! Among the roots, the one nearest to the time-optimal peak velocity is taken.
 //!
 //! The synchronization loop asks step 2 only for durations outside the DOF's known blocked
@@ -17,6 +18,7 @@ use super::profile::integrate;
 use super::roots::brent;
 use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
+use super::step2_newton::{cruise_point, newton_root};
 use crate::Real;
 
 /// Share of the position tolerance within which [`step2_with`]'s root finders stop.
@@ -74,13 +76,19 @@ pub(crate) fn step2_with(
         let (d, tt) = pb.eval(x);
         (d + x * (t - tt) - dp, tt - t)
     };
-    // The displacement error as Brent sees it: a point within `F_TOL · p_tol` of the target
-    // counts as a root (Brent stops there instead of refining `vc` to the last ulp; the
-    // profile's end velocity and acceleration do not depend on `vc`'s last digits).
+    // The roots of both by bracketed Newton on the closed-form slopes (`step2_newton`). A
+    // point within `F_TOL · p_tol` of the target counts as a root of the displacement (no
+    // refining of `vc` to the last ulp; the profile's end velocity and acceleration do not
+    // depend on `vc`'s last digits); the boundary of the feasible set to the rounding of `T`.
     let ftol = F_TOL * pb.p_tol;
-    let fr = |x: Real| {
-        let v = f(x).0;
-        if v.abs() <= ftol { 0.0 } else { v }
+    let htol = 8.0 * Real::EPSILON * (1.0 + t);
+    let gf = |x: Real| {
+        let c = cruise_point(pb, t, x);
+        (c.f, c.df)
+    };
+    let gh = |x: Real| {
+        let c = cruise_point(pb, t, x);
+        (c.h, c.dh)
     };
 
     // Fast path: between the time-optimal peak velocity (where f has the sign of vp) and zero
@@ -92,14 +100,14 @@ pub(crate) fn step2_with(
         let (x0, f0, ok) = if h0 <= 0.0 {
             (0.0, f0, true)
         } else if h1 <= 0.0 {
-            let xb = brent(|x| f(x).1, 0.0, x1, h0, h1);
+            let xb = newton_root(gh, 0.0, x1, h0, h1, htol, work);
             let (fb, hb) = f(xb);
             (xb, fb, hb <= 1e-12 * (1.0 + t))
         } else {
             (0.0, 0.0, false)
         };
         if ok && h1 <= 0.0 && f1 != 0.0 && f0 != 0.0 && (f1 < 0.0) != (f0 < 0.0) {
-            let x = brent(fr, x0, x1, f0, f1);
+            let x = newton_root(gf, x0, x1, f0, f1, ftol, work);
             let (_, tt) = pb.eval(x);
             let tc = (t - tt).max(0.0);
             let c = Candidate {
@@ -178,12 +186,12 @@ pub(crate) fn step2_with(
         }
         if va && vb {
             if (fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0 {
-                let x = brent(fr, xa, xb, fa, fb);
+                let x = newton_root(gf, xa, xb, fa, fb, ftol, work);
                 consider(&mut best, x);
             }
         } else if va != vb {
             // Boundary of the feasible set, where the cruise time is zero.
-            let xbnd = brent(|x| f(x).1, xa, xb, ha, hb);
+            let xbnd = newton_root(gh, xa, xb, ha, hb, htol, work);
             let (x_in, f_in) = if va { (xa, fa) } else { (xb, fb) };
             let (fbnd, hbnd) = f(xbnd);
             if hbnd <= 1e-12 * (1.0 + t) {
@@ -195,7 +203,7 @@ pub(crate) fn step2_with(
                     } else {
                         (xbnd, x_in, fbnd, f_in)
                     };
-                    let x = brent(fr, lo, hi, flo, fhi);
+                    let x = newton_root(gf, lo, hi, flo, fhi, ftol, work);
                     consider(&mut best, x);
                 }
             }
@@ -655,7 +663,8 @@ mod tests {
             let c = step2(&pb, &s1, t, &mut CalculationWork::default()).unwrap();
             assert!((c.duration - t).abs() < 1e-12);
             let (d, tt) = pb.eval(c.vp);
-            assert!((d + c.vp * (t - tt) - 1.0).abs() < 1e-12);
+            // Within the root tolerance of step 2 (`F_TOL` of the position tolerance 1e-8).
+            assert!((d + c.vp * (t - tt) - 1.0).abs() <= F_TOL * 1e-8);
         }
     }
 }
