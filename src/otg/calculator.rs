@@ -7,6 +7,7 @@ use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
 use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
 use super::step2::{missed_root, step2_with};
+use super::step2_newton::Halves;
 use super::trajectory::Trajectory;
 use super::transition::{Transition, transition};
 use super::velocity::{velocity_candidates, velocity_step1, velocity_step2};
@@ -91,9 +92,10 @@ struct DofPlan {
 /// rounding residue in the acceleration (of the order of ε times the largest acceleration on
 /// the way, far above what [`Profile::push`] snaps), and a residue of 1e-14 over a 97 s cruise
 /// took the velocity 1.1e-12 past its limit (asymmetric case 179010 of the 10 M run).
-fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate) {
+/// `halves`: those of `c.vp` if already evaluated.
+fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate, halves: Option<&Halves>) {
     if c.family == Family::Peak && c.tc > 0.0 {
-        let (h1, h2) = pb.halves(c.vp);
+        let (h1, h2) = halves.copied().unwrap_or_else(|| pb.halves(c.vp));
         let before = p.count;
         for k in 0..3 {
             p.push(h1.j[k], h1.t[k]);
@@ -260,23 +262,23 @@ fn build_dof<const N: usize>(
         let pf = Some(inp.target_position[i]);
         // The real profile of a candidate, built in `out` and checked (the only check of a
         // step-2 profile: step 2 goes on searching when this rejects one).
-        let build = |out: &mut Profile, c: &Candidate| {
+        let build = |out: &mut Profile, c: &Candidate, halves: Option<&Halves>| {
             *out = d.start;
-            push_candidate(out, pb, c);
+            push_candidate(out, pb, c, halves);
             valid(out, &lim, pf, vf, af) && lasts(out, t_i, own)
         };
         if own {
-            return build(out, &s1.candidates[s1.best]);
+            return build(out, &s1.candidates[s1.best], None);
         }
         let t = t_i - d.brake;
-        if step2_with(pb, s1, t, work, |c| build(out, c)).is_some() {
+        if step2_with(pb, s1, t, work, |c, h| build(out, c, h)).is_some() {
             return true;
         }
         match d
             .missed
             .filter(|c| (c.duration - t).abs() <= 1e-12 * (1.0 + t))
         {
-            Some(c) => build(out, &c),
+            Some(c) => build(out, &c, None),
             None => false,
         }
     } else if let Some(tr) = &d.vel {

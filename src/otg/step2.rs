@@ -18,7 +18,7 @@ use super::profile::integrate;
 use super::roots::brent;
 use super::roots::golden_min;
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
-use super::step2_newton::{cruise_point, newton_root};
+use super::step2_newton::{Halves, cruise_point, newton_root};
 use crate::Real;
 
 /// Share of the position tolerance within which [`step2_with`]'s root finders stop.
@@ -39,11 +39,12 @@ pub(crate) fn step2(
     t: Real,
     work: &mut CalculationWork,
 ) -> Option<Candidate> {
-    step2_with(pb, s1, t, work, |c| check(pb, c))
+    step2_with(pb, s1, t, work, |c, _| check(pb, c))
 }
 
 /// A profile of duration `t` (without brake) for one DOF that `accept` takes; `None` when none
-/// was found. `accept` is the only validation of a profile found by a search: the calculator
+/// was found. `accept` gets the candidate and, for a peak-family root, its halves as already
+/// evaluated; it is the only validation of a profile found by a search: the calculator
 /// builds the real profile (brake part first) there and keeps it if it ends at the target
 /// within the limits, so that no profile is built twice; a rejected one lets the search go on.
 pub(crate) fn step2_with(
@@ -51,11 +52,11 @@ pub(crate) fn step2_with(
     s1: &Step1,
     t: Real,
     work: &mut CalculationWork,
-    mut accept: impl FnMut(&Candidate) -> bool,
+    mut accept: impl FnMut(&Candidate, Option<&Halves>) -> bool,
 ) -> Option<Candidate> {
     work.step2 += 1;
     if let Some(c) = step1_answer(s1, t) {
-        return accept(&c).then_some(c);
+        return accept(&c, None).then_some(c);
     }
     // Near-degenerate: the snapped profile, held until `t`, if still within the tolerances.
     let best_c = s1.candidates[s1.best];
@@ -65,7 +66,7 @@ pub(crate) fn step2_with(
             duration: t,
             ..best_c
         };
-        if accept(&c) {
+        if accept(&c, None) {
             return Some(c);
         }
     }
@@ -84,11 +85,11 @@ pub(crate) fn step2_with(
     let htol = 8.0 * Real::EPSILON * (1.0 + t);
     let gf = |x: Real| {
         let c = cruise_point(pb, t, x);
-        (c.f, c.df)
+        (c.f, c.df, c.halves)
     };
     let gh = |x: Real| {
         let c = cruise_point(pb, t, x);
-        (c.h, c.dh)
+        (c.h, c.dh, ())
     };
 
     // Fast path: between the time-optimal peak velocity (where f has the sign of vp) and zero
@@ -100,15 +101,17 @@ pub(crate) fn step2_with(
         let (x0, f0, ok) = if h0 <= 0.0 {
             (0.0, f0, true)
         } else if h1 <= 0.0 {
-            let xb = newton_root(gh, 0.0, x1, h0, h1, htol, work);
+            let xb = newton_root(gh, 0.0, x1, h0, h1, htol, work).0;
             let (fb, hb) = f(xb);
             (xb, fb, hb <= 1e-12 * (1.0 + t))
         } else {
             (0.0, 0.0, false)
         };
         if ok && h1 <= 0.0 && f1 != 0.0 && f0 != 0.0 && (f1 < 0.0) != (f0 < 0.0) {
-            let x = newton_root(gf, x0, x1, f0, f1, ftol, work);
-            let (_, tt) = pb.eval(x);
+            let (x, at) = newton_root(gf, x0, x1, f0, f1, ftol, work);
+            // The halves at the root, as the Newton evaluated them (the same numbers).
+            let halves = at.unwrap_or_else(|| pb.halves(x));
+            let tt = halves.0.duration + halves.1.duration;
             let tc = (t - tt).max(0.0);
             let c = Candidate {
                 family: Family::Peak,
@@ -116,7 +119,7 @@ pub(crate) fn step2_with(
                 tc,
                 duration: tt + tc,
             };
-            if accept(&c) {
+            if accept(&c, Some(&halves)) {
                 return Some(c);
             }
         }
@@ -186,12 +189,12 @@ pub(crate) fn step2_with(
         }
         if va && vb {
             if (fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0 {
-                let x = newton_root(gf, xa, xb, fa, fb, ftol, work);
+                let x = newton_root(gf, xa, xb, fa, fb, ftol, work).0;
                 consider(&mut best, x);
             }
         } else if va != vb {
             // Boundary of the feasible set, where the cruise time is zero.
-            let xbnd = newton_root(gh, xa, xb, ha, hb, htol, work);
+            let xbnd = newton_root(gh, xa, xb, ha, hb, htol, work).0;
             let (x_in, f_in) = if va { (xa, fa) } else { (xb, fb) };
             let (fbnd, hbnd) = f(xbnd);
             if hbnd <= 1e-12 * (1.0 + t) {
@@ -203,7 +206,7 @@ pub(crate) fn step2_with(
                     } else {
                         (xbnd, x_in, fbnd, f_in)
                     };
-                    let x = newton_root(gf, lo, hi, flo, fhi, ftol, work);
+                    let x = newton_root(gf, lo, hi, flo, fhi, ftol, work).0;
                     consider(&mut best, x);
                 }
             }
@@ -213,7 +216,7 @@ pub(crate) fn step2_with(
         ha = hb;
     }
     if let Some(c) = best
-        && accept(&c)
+        && accept(&c, None)
     {
         return Some(c);
     }
@@ -332,7 +335,7 @@ const ALTERNATING_SAMPLES: usize = 16;
 fn alternating_step2(
     pb: &PositionProblem,
     t: Real,
-    accept: &mut impl FnMut(&Candidate) -> bool,
+    accept: &mut impl FnMut(&Candidate, Option<&Halves>) -> bool,
 ) -> Option<Candidate> {
     for s in [1i8, -1] {
         let jm = Real::from(s) * pb.lim.j_max;
@@ -402,7 +405,7 @@ fn alternating_step2(
                         tc: t2,
                         duration: t,
                     };
-                    if accept(&c) {
+                    if accept(&c, None) {
                         return Some(c);
                     }
                 }
@@ -477,7 +480,7 @@ fn turn_step2(
     pb: &PositionProblem,
     best: &Candidate,
     t: Real,
-    accept: &mut impl FnMut(&Candidate) -> bool,
+    accept: &mut impl FnMut(&Candidate, Option<&Halves>) -> bool,
 ) -> Option<Candidate> {
     // The accelerations at the segment ends of the time-optimal profile: for a duration just
     // above the minimal one only turning accelerations near those are feasible, a narrow
@@ -586,7 +589,7 @@ fn turn_step2(
                             tc: tp,
                             duration: t,
                         };
-                        if accept(&c) {
+                        if accept(&c, None) {
                             return Some(c);
                         }
                     }

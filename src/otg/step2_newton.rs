@@ -31,7 +31,12 @@
 use super::calculator::CalculationWork;
 use super::roots::brent;
 use super::step1::PositionProblem;
+use super::transition::Transition;
 use crate::Real;
+
+/// The two halves of a peak-family profile (from the start to the peak velocity, and from the
+/// target back to it), as [`PositionProblem::halves`] gives them.
+pub(crate) type Halves = (Transition, Transition);
 
 /// Iteration cap of [`newton_root`]: bisection alone reaches the resolution of `f64` on any
 /// bracket in fewer steps.
@@ -48,6 +53,8 @@ pub(crate) struct CruisePoint {
     pub h: Real,
     /// `dh/dvc` [s²/unit].
     pub dh: Real,
+    /// The halves at `vc` (so that a root's profile is built without evaluating them again).
+    pub halves: Halves,
 }
 
 /// `f`, `h` and their slopes at cruise velocity `x` for duration `t` (module doc). The values
@@ -67,29 +74,32 @@ pub(crate) fn cruise_point(pb: &PositionProblem, t: Real, x: Real) -> CruisePoin
         df: (u1 + u2) / (2.0 * jm) + (t - tt),
         h: tt - t,
         dh: s1 / u1 + s2 / u2,
+        halves: (h1, h2),
     }
 }
 
-/// A root of `g` (value and slope) between `a` and `b` (either order), where `ga = g(a)` and `gb = g(b)` have
-/// opposite signs (or one is zero): bracketed Newton from the secant point, bisection when the
-/// step leaves the bracket, does not halve the previous step, or falls below the resolution.
-/// Returns the first point with `|g| ≤ tol`, else the point of smallest `|g|` once the bracket
-/// reaches the resolution of `f64`; after [`NEWTON_ITERATIONS`] evaluations without either,
-/// bounded Brent on the remaining bracket (counted in `work.step2_fallback`).
-pub(crate) fn newton_root(
-    mut g: impl FnMut(Real) -> (Real, Real),
+/// A root of `g` (value, slope and a payload of the evaluation) between `a` and `b` (either
+/// order), where `ga = g(a)` and `gb = g(b)` have opposite signs (or one is zero): bracketed
+/// Newton from the secant point, bisection when the step leaves the bracket, does not halve
+/// the previous step, or falls below the resolution. Returns the first point with
+/// `|g| ≤ tol`, else the point of smallest `|g|` once the bracket reaches the resolution of
+/// `f64`, with the payload of its evaluation (`None` if that was not the last one); after
+/// [`NEWTON_ITERATIONS`] evaluations without either, bounded Brent on the remaining bracket
+/// (counted in `work.step2_fallback`).
+pub(crate) fn newton_root<P: Copy>(
+    mut g: impl FnMut(Real) -> (Real, Real, P),
     a: Real,
     b: Real,
     ga: Real,
     gb: Real,
     tol: Real,
     work: &mut CalculationWork,
-) -> Real {
+) -> (Real, Option<P>) {
     if ga == 0.0 {
-        return a;
+        return (a, None);
     }
     if gb == 0.0 {
-        return b;
+        return (b, None);
     }
     // The bracket in increasing order (callers pass it either way, as to Brent).
     let (mut a, mut b, ga, gb) = if a <= b {
@@ -105,9 +115,9 @@ pub(crate) fn newton_root(
     }
     let mut step_before = b - a;
     for _ in 0..NEWTON_ITERATIONS {
-        let (v, slope) = g(x);
+        let (v, slope, payload) = g(x);
         if v.abs() <= tol {
-            return x;
+            return (x, Some(payload));
         }
         if (v < 0.0) == rising {
             (a, fa) = (x, v);
@@ -115,7 +125,8 @@ pub(crate) fn newton_root(
             (b, fb) = (x, v);
         }
         if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
-            return if fa.abs() <= fb.abs() { a } else { b };
+            let end = if fa.abs() <= fb.abs() { a } else { b };
+            return (end, (end == x).then_some(payload));
         }
         let newton = x - v / slope;
         let step = newton - x;
@@ -132,7 +143,7 @@ pub(crate) fn newton_root(
         x = next;
     }
     work.step2_fallback += 1;
-    brent(|x| g(x).0, a, b, fa, fb)
+    (brent(|x| g(x).0, a, b, fa, fb), None)
 }
 
 #[cfg(test)]
@@ -211,11 +222,13 @@ mod tests {
                     let xr = brent(fr, xa, xb, ca.f, cb.f);
                     let g = |x: Real| {
                         let c = cruise_point(&pb, t, x);
-                        (c.f, c.df)
+                        (c.f, c.df, c)
                     };
-                    let xn = newton_root(g, xa, xb, ca.f, cb.f, ftol, &mut work);
+                    let (xn, at) = newton_root(g, xa, xb, ca.f, cb.f, ftol, &mut work);
+                    // The payload is the evaluation at the root.
+                    assert!(at.is_none_or(|c| c == cruise_point(&pb, t, xn)));
                     // The bracket given either way round.
-                    assert_eq!(xn, newton_root(g, xb, xa, cb.f, ca.f, ftol, &mut work));
+                    assert_eq!(xn, newton_root(g, xb, xa, cb.f, ca.f, ftol, &mut work).0);
                     let (fr_, fn_) = (cruise_point(&pb, t, xr).f, cruise_point(&pb, t, xn).f);
                     assert!(fn_.abs() <= ftol.max(fr_.abs()), "{pb:?} t {t}: {xn} {fn_}");
                     assert!(
@@ -228,11 +241,11 @@ mod tests {
                     let xr = brent(|x| cruise_point(&pb, t, x).h, xa, xb, ca.h, cb.h);
                     let g = |x: Real| {
                         let c = cruise_point(&pb, t, x);
-                        (c.h, c.dh)
+                        (c.h, c.dh, ())
                     };
                     let htol = 8.0 * Real::EPSILON * (1.0 + t);
-                    let xn = newton_root(g, xa, xb, ca.h, cb.h, htol, &mut work);
-                    assert_eq!(xn, newton_root(g, xb, xa, cb.h, ca.h, htol, &mut work));
+                    let xn = newton_root(g, xa, xb, ca.h, cb.h, htol, &mut work).0;
+                    assert_eq!(xn, newton_root(g, xb, xa, cb.h, ca.h, htol, &mut work).0);
                     assert!(cruise_point(&pb, t, xn).h.abs() <= 1e-12 * (1.0 + t));
                     assert!(
                         (xn - xr).abs() <= 1e-9 * vs,
