@@ -25,8 +25,16 @@
 //! shrinks fast enough, and bisects otherwise, so it converges wherever Brent does; it stops at
 //! `|g| ≤ tol` or at the resolution of the bracket. If it reaches its iteration cap without
 //! either, bounded Brent finishes on what is left of the bracket (counted in
-//! [`CalculationWork::step2_fallback`]; 0 times over the families' CI cases, see the module
-//! doc of `otg`).
+//! [`CalculationWork::step2_fallback`]; 0 times in the 198 002 calculations of the families'
+//! CI cases, `examples/10_otg_tail.rs work`).
+//!
+//! ## What it saved (callgrind, `02_otg_timing 100`, same inputs for both generators)
+//! Step 2's root finding went from 8.4 M instructions (Brent, 5070 roots, ≈ 1660 each) to
+//! ≈ 6.2 M (≈ 3.3 evaluations per root); with the halves of the root reused for the profile,
+//! `Otg::update` minus step 1 went from 36.6 M to 32.6 M (rsruckig's whole `update`: 78.7 M).
+//! Still far from the 24 M goal: what remains outside step 1 is mostly evaluating halves
+//! (the fast path's two bracket ends, the Newton, the own profiles' builds) and building and
+//! checking profiles (`push_candidate`, `valid`).
 
 use super::calculator::CalculationWork;
 use super::roots::brent;
