@@ -107,6 +107,7 @@ mod step1;
 mod step1_turn;
 mod step2;
 mod step2_bound;
+mod step2_newton;
 mod trajectory;
 mod transition;
 mod velocity;
