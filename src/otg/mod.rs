@@ -104,6 +104,7 @@ mod profile;
 mod reference;
 mod roots;
 mod step1;
+mod step1_peak;
 mod step2;
 mod step2_bound;
 mod trajectory;

@@ -13,7 +13,7 @@
 //! direction are merged (only the ends of the merged run are evaluated); on any other piece
 //! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
 //! sub-intervals. Each monotone interval holds at most one root, found by one bracketed
-//! Newton on the closed-form slope ([`PositionProblem::peak_root`]; no sampling, no local
+//! Newton on the closed-form slope ([`PeakEval::root`]; no sampling, no local
 //! searches). The head / tail families are searched only where they
 //! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
 //! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
@@ -21,7 +21,8 @@
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
-use super::roots::{MAX_ITERATIONS, brent, cubic_roots_in, quadratic_roots};
+use super::roots::{brent, cubic_roots_in, quadratic_roots};
+use super::step1_peak::PeakEval;
 use super::transition::{Transition, transition};
 use crate::Real;
 
@@ -414,89 +415,21 @@ impl PositionProblem {
         )
     }
 
-    /// `dD/dvp` at `vp` (inside a smooth piece).
+    /// `dD/dvp` at `vp` from the closed-form half slopes (inside a smooth piece; one-sided
+    /// at a breakpoint; infinite or NaN where a peak acceleration vanishes).
     #[cfg(test)]
     pub fn slope(&self, vp: Real) -> Real {
-        self.slope_at(vp)
-    }
-
-    /// `dD/dvp` at `vp` from the closed-form half slopes (one-sided at a breakpoint;
-    /// infinite or NaN where a peak acceleration vanishes).
-    #[inline]
-    fn slope_at(&self, vp: Real) -> Real {
         let (h1, h2) = self.half_slopes(vp);
         let u1 = (h1.w0 + h1.w1 * vp).max(0.0).sqrt();
         let u2 = (h2.w0 + h2.w1 * vp).max(0.0).sqrt();
         (h1.numerator(vp) / u1 + h2.numerator(vp) / u2) / self.lim.j_max
     }
 
-    /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
-    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: Newton steps with the
-    /// closed-form slope ([`HalfSlope`]; `D` is smooth on each piece and continuous across
-    /// breakpoints), kept inside the shrinking bracket (bisection otherwise), from the secant
-    /// point. It stops when `D − Δp` is within the rounding of its evaluation, when the
-    /// bracket reaches the resolution of `vp`, or when the step does and `D − Δp` is within
-    /// 64 times that rounding (a tiny step with a larger residual bisects); at most [`MAX_ITERATIONS`]
-    /// evaluations. The returned point is the last evaluated one (its duration comes along).
-    pub fn peak_root(&self, mut a: Real, mut b: Real, ga: Real, gb: Real) -> (Real, Real) {
-        let rising = ga < 0.0;
-        let (mut fa, mut fb) = (ga, gb);
-        let mut x = a - ga * (b - a) / (gb - ga);
-        if !(x > a && x < b) {
-            x = 0.5 * (a + b);
-        }
-        // The evaluated point of smallest residual `(|D − Δp|, vp, T)`: where `D` is steep
-        // (near a vanishing peak acceleration it grows like a square root), the two sides
-        // of the sign change can differ by more than the rounding.
-        let mut best = (Real::INFINITY, x, Real::NAN);
-        for _ in 0..MAX_ITERATIONS {
-            let (h1, h2) = self.halves(x);
-            let f = h1.displacement + h2.displacement - self.dp;
-            let t = h1.duration + h2.duration;
-            if f.abs() < best.0 {
-                best = (f.abs(), x, t);
-            }
-            let noise =
-                Real::EPSILON * (h1.displacement.abs() + h2.displacement.abs() + self.dp.abs());
-            if f.abs() <= noise {
-                return (x, t);
-            }
-            if (f < 0.0) == rising {
-                (a, fa) = (x, f);
-            } else {
-                (b, fb) = (x, f);
-            }
-            let newton = x - f / self.slope_at(x);
-            let next = if newton > a && newton < b {
-                newton
-            } else {
-                0.5 * (a + b)
-            };
-            if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
-                break;
-            }
-            if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
-                // A step below the resolution: converged when D − Δp is near its rounding;
-                // otherwise the slope is huge (a peak acceleration near zero: high case 36601
-                // of the 1 M run), so bisect.
-                if f.abs() <= 64.0 * noise {
-                    return (x, t);
-                }
-                x = 0.5 * (a + b);
-            } else {
-                x = next;
-            }
-        }
-        // A bracket end never evaluated here (an end of the interval) may be closer.
-        let (xe, fe) = if fa.abs() < fb.abs() {
-            (a, fa)
-        } else {
-            (b, fb)
-        };
-        if fe.abs() < best.0 {
-            return (xe, self.eval(xe).1);
-        }
-        (best.1, best.2)
+    /// The root `(vp, T(vp))` of `D(vp) = Δp` in the monotone interval `[a, b]` with
+    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` of opposite signs ([`PeakEval::root`]).
+    #[cfg(test)]
+    pub fn peak_root(&self, a: Real, b: Real, ga: Real, gb: Real) -> (Real, Real) {
+        PeakEval::new(self).root(a, b, ga, gb)
     }
 
     /// The stationary points of `D` inside the smooth piece `(lo, hi)` (no breakpoint inside),
@@ -578,15 +511,35 @@ fn stationary_points(
 /// bound every factor: interval bounds of both quotients decide the sign when they can.
 #[inline]
 fn monotone_sign(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> Real {
-    let (l1, u1) = h1.quotient_bounds(lo, hi);
-    let (l2, u2) = h2.quotient_bounds(lo, hi);
-    if l1 + l2 > 0.0 {
+    let (lower, upper) = scaled_slope_bounds(h1, h2, lo, hi);
+    if lower > 0.0 {
         1.0
-    } else if u1 + u2 < 0.0 {
+    } else if upper < 0.0 {
         -1.0
     } else {
         0.0
     }
+}
+
+/// Lower and upper bounds of `J·D'` on the smooth piece `(lo, hi)` with half slopes
+/// `(h1, h2)` (possibly infinite or NaN: then they prove nothing).
+#[inline]
+fn scaled_slope_bounds(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> (Real, Real) {
+    let (l1, u1) = h1.quotient_bounds(lo, hi);
+    let (l2, u2) = h2.quotient_bounds(lo, hi);
+    (l1 + l2, u1 + u2)
+}
+
+/// Whether `g = D − Δp`, `ga` at `lo`, cannot reach zero on the smooth piece `(lo, hi)` whose
+/// scaled slope `J·D'` lies in `[lower, upper]`: `g(x) ≥ ga + lower·(x − lo)/J` and
+/// `g(x) ≤ ga + upper·(x − lo)/J` (mean value theorem), so a positive `ga` stays positive up
+/// to `hi` when the first bound at `hi` is, a negative one when the second is (with a margin
+/// of 1e-9 of `|ga|` for the rounding of both).
+#[inline]
+fn piece_keeps_sign(ga: Real, lower: Real, upper: Real, width_over_j: Real) -> bool {
+    let margin = 1e-9 * ga.abs();
+    (ga > 0.0 && ga + lower * width_over_j > margin)
+        || (ga < 0.0 && ga + upper * width_over_j < -margin)
 }
 
 /// `+1` / `-1` for `x` positive / negative, `0` for zero (NaN: `0`).
@@ -718,19 +671,20 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 
     let mut pts = [0.0; 8];
     let n = pb.breakpoints(&mut pts);
-    // The last evaluation `(vp, T)`: a root found by Brent is its last evaluated point, whose
-    // duration is then reused.
+    let ev = PeakEval::new(pb);
+    // The last evaluation `(vp, T)`: a root is its last evaluated point, whose duration is
+    // then reused.
     let last = core::cell::Cell::new((Real::NAN, Real::NAN));
     let g = |x: Real| {
-        let (d, t) = pb.eval(x);
+        let (r, t) = ev.eval(x);
         last.set((x, t));
-        d - dp
+        r
     };
 
     // Cruise candidates at the velocity limits.
-    let (d_hi, t_hi) = pb.eval(l.v_max);
-    if d_hi < dp {
-        let tc = (dp - d_hi) / l.v_max;
+    let (g_hi, t_hi) = ev.eval(l.v_max);
+    if g_hi < 0.0 {
+        let tc = -g_hi / l.v_max;
         s.add(Candidate {
             family: Family::Peak,
             vp: l.v_max,
@@ -738,9 +692,9 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             duration: t_hi + tc,
         });
     }
-    let (d_lo, t_lo) = pb.eval(l.v_min);
-    if d_lo > dp {
-        let tc = (dp - d_lo) / l.v_min;
+    let (g_lo, t_lo) = ev.eval(l.v_min);
+    if g_lo > 0.0 {
+        let tc = -g_lo / l.v_min;
         s.add(Candidate {
             family: Family::Peak,
             vp: l.v_min,
@@ -761,7 +715,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     // so its right end is not evaluated (only when a later interval needs it for a bracket).
     let root = |s: &mut Step1, x: Real| {
         let (lx, lt) = last.get();
-        let t = if lx == x { lt } else { pb.eval(x).1 };
+        let t = if lx == x { lt } else { ev.eval(x).1 };
         s.add(Candidate {
             family: Family::Peak,
             vp: x,
@@ -770,7 +724,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         });
     };
     // The left end of the next interval: `(x, D − Δp or NaN when not evaluated, its sign)`.
-    let mut at = (pts[0], d_lo - dp, sign_of(d_lo - dp));
+    let mut at = (pts[0], g_lo, sign_of(g_lo));
     // One monotone interval [at.0, xb] of direction `dir` (0: unknown): adds its root and moves
     // on.
     let step = |s: &mut Step1, at: &mut (Real, Real, Real), xb: Real, dir: Real| {
@@ -779,7 +733,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             *at = (xb, Real::NAN, sa);
             return;
         }
-        let gb = if xb == l.v_max { d_hi - dp } else { g(xb) };
+        let gb = if xb == l.v_max { g_hi } else { g(xb) };
         if gb == 0.0 {
             root(s, xb);
         } else if sa * gb < 0.0 {
@@ -787,7 +741,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             if ga == 0.0 {
                 root(s, xa);
             } else if (ga < 0.0) != (gb < 0.0) {
-                let (x, t) = pb.peak_root(xa, xb, ga, gb);
+                let (x, t) = ev.root(xa, xb, ga, gb);
                 last.set((x, t));
                 root(s, x);
             }
@@ -821,6 +775,16 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             continue;
         }
         run_sign = 0.0;
+        // A piece on which D − Δp keeps the sign of its left end holds no root: no stationary
+        // points needed (`at.0 == lo` here: every step ends where the next piece starts).
+        let (lower, upper) = scaled_slope_bounds(&h1, &h2, lo, hi);
+        let ga = if at.1.is_nan() { g(lo) } else { at.1 };
+        at.1 = ga;
+        if piece_keeps_sign(ga, lower, upper, (hi - lo) / l.j_max) {
+            at = (hi, Real::NAN, sign_of(ga));
+            run_end = hi;
+            continue;
+        }
         let mut sp = [0.0; 3];
         let ns = stationary_points((h1, h2), lo, hi, &mut sp);
         for i in 0..=ns {
@@ -1329,7 +1293,8 @@ mod tests {
                 roots += 1;
                 let xb = brent(g, lo, hi, ga, gb);
                 let (xn, tn) = pb.peak_root(lo, hi, ga, gb);
-                assert_eq!(tn, pb.eval(xn).1);
+                let t = pb.eval(xn).1;
+                assert!((tn - t).abs() <= 8.0 * Real::EPSILON * t, "{tn} vs {t}");
                 let (d, _) = pb.eval(xn);
                 let (h1, h2) = pb.halves(xn);
                 let noise = 4.0

@@ -1,0 +1,303 @@
+//! Step 1's peak family: the displacement `D(vp)`, duration `T(vp)` and slope `D'(vp)` of the
+//! two halves, with everything that depends only on the start (target) state and the limits
+//! computed once per step-1 call.
+//!
+//! Each half is the time-optimal transition from its end state `(v0, a0)` to `(vp, 0)`
+//! ([`transition`](super::transition::transition) with a zero target acceleration). For a
+//! fixed `(v0, a0)` that transition has two directions (up when `vp − v0 ≥ a0·|a0|/(2J)`) and
+//! in each direction two shapes (no plateau: peak acceleration `u = √(a0²/2 + J·s·(vp − v0))`;
+//! plateau at the limit `L` when `u > L`). The direction's limit, `L²`, the plateau's fixed
+//! first and last segment times and `1/J` are constants here; an evaluation picks the
+//! direction and shape by two comparisons and runs the same closed form as `transition`
+//! (segment `τ` of jerk `j` from `v` to `v'` moves `τ·(v + v')/2 − j·τ³/12`), so it gives the
+//! same value up to rounding, at about a third of the instructions. The slope of one half is
+//! `s·vp/u + u/(2J)` with `u` its peak acceleration (the limit on a plateau), the closed form
+//! of [`HalfSlope`](super::step1::HalfSlope), from the same `u`.
+//!
+//! [`PeakEval::root`] is step 1's root finder on a monotone interval (bracketed Newton on this
+//! slope, bisection otherwise); the hot path never calls `transition` for a peak profile.
+
+use super::step1::PositionProblem;
+use crate::Real;
+use crate::otg::roots::MAX_ITERATIONS;
+
+/// One direction (`s = ±1`) of a half: its constants.
+#[derive(Clone, Copy, Debug)]
+struct Direction {
+    /// `s`.
+    s: Real,
+    /// Acceleration limit in that direction, mirrored to positive [unit/s²].
+    lim: Real,
+    /// `lim²`.
+    lim2: Real,
+    /// `1 / lim`.
+    inv_lim: Real,
+    /// Velocity change (mirrored) that the two jerk segments of a plateau profile make:
+    /// `(2·lim² − a0²)/(2J)` [unit/s].
+    plateau_dv: Real,
+    /// First segment's duration on a plateau profile, `(lim − s·a0)/J ≥ 0` [s].
+    t0_plateau: Real,
+    /// Last segment's duration on a plateau profile, `lim/J` [s].
+    t2_plateau: Real,
+    /// `s·J/12` (the jerk term of the displacement).
+    jerk_12: Real,
+}
+
+/// One half: the transition from `(v0, a0)` to `(vp, 0)` as a function of `vp`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PeakHalf {
+    v0: Real,
+    a0: Real,
+    jm: Real,
+    inv_j: Real,
+    /// `a0²/2`.
+    h: Real,
+    /// Up when `vp − v0 ≥ direct`: `a0·|a0|/(2J)` [unit/s].
+    direct: Real,
+    up: Direction,
+    down: Direction,
+}
+
+/// One half at one `vp`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct HalfAt {
+    /// Displacement [unit].
+    pub displacement: Real,
+    /// Duration [s].
+    pub duration: Real,
+    /// `d displacement / d vp` [s] (infinite where the peak acceleration vanishes).
+    pub slope: Real,
+}
+
+impl PeakHalf {
+    /// The half from `(v0, a0)` under `a_min < 0 < a_max`, jerk `jm`, `a_min ≤ a0 ≤ a_max`.
+    pub fn new(v0: Real, a0: Real, a_max: Real, a_min: Real, jm: Real) -> Self {
+        let inv_j = 1.0 / jm;
+        let direction = |s: Real, lim: Real| Direction {
+            s,
+            lim,
+            lim2: lim * lim,
+            inv_lim: 1.0 / lim,
+            plateau_dv: (2.0 * lim * lim - a0 * a0) * (0.5 * inv_j),
+            t0_plateau: ((lim - s * a0) * inv_j).max(0.0),
+            t2_plateau: (lim * inv_j).max(0.0),
+            jerk_12: s * jm / 12.0,
+        };
+        Self {
+            v0,
+            a0,
+            jm,
+            inv_j,
+            h: 0.5 * a0 * a0,
+            direct: a0 * 0.5 * a0.abs() * inv_j,
+            up: direction(1.0, a_max),
+            down: direction(-1.0, -a_min),
+        }
+    }
+
+    /// Displacement, duration and slope at peak velocity `vp` (the case split of
+    /// `transition`: direction, then plateau when `a0²/2 + J·s·(vp − v0) > lim²`).
+    #[inline]
+    pub fn at(&self, vp: Real) -> HalfAt {
+        let dv = vp - self.v0;
+        let d = if dv >= self.direct {
+            &self.up
+        } else {
+            &self.down
+        };
+        let (b0, dvs) = (d.s * self.a0, d.s * dv);
+        let sq = self.h + self.jm * dvs;
+        let (t0, t1, t2, peak);
+        if sq > d.lim2 {
+            t0 = d.t0_plateau;
+            t1 = ((dvs - d.plateau_dv) * d.inv_lim).max(0.0);
+            t2 = d.t2_plateau;
+            peak = d.lim;
+        } else {
+            let ap = sq.max(0.0).sqrt().max(b0.max(0.0));
+            t0 = ((ap - b0) * self.inv_j).max(0.0);
+            t1 = 0.0;
+            t2 = ap * self.inv_j;
+            peak = ap;
+        }
+        let ap_s = d.s * peak;
+        let v1 = self.v0 + 0.5 * (self.a0 + ap_s) * t0;
+        let v2 = v1 + ap_s * t1;
+        let v3 = v2 + 0.5 * ap_s * t2;
+        let cubes = (t2 * t2 * t2 - t0 * t0 * t0) * d.jerk_12;
+        HalfAt {
+            displacement: 0.5 * (t0 * (self.v0 + v1) + t1 * (v1 + v2) + t2 * (v2 + v3)) + cubes,
+            duration: t0 + t1 + t2,
+            slope: d.s * vp / peak + 0.5 * peak * self.inv_j,
+        }
+    }
+}
+
+/// `D(vp) − Δp` and the duration of both halves at one `vp`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PeakAt {
+    /// `D(vp) − Δp` [unit].
+    pub residual: Real,
+    /// `T(vp)` [s].
+    pub duration: Real,
+    /// `D'(vp)` [s].
+    pub slope: Real,
+    /// Rounding of `residual`: `ε·(|D1| + |D2| + |Δp|)` [unit].
+    pub noise: Real,
+}
+
+/// Both halves of the peak family of one problem.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PeakEval {
+    h1: PeakHalf,
+    h2: PeakHalf,
+    dp: Real,
+}
+
+impl PeakEval {
+    /// Half 1 from `(v0, a0)`, half 2 from `(vf, −af)` with the limits mirrored (as
+    /// [`PositionProblem::halves`]).
+    pub fn new(pb: &PositionProblem) -> Self {
+        let l = &pb.lim;
+        Self {
+            h1: PeakHalf::new(pb.v0, pb.a0, l.a_max, l.a_min, l.j_max),
+            h2: PeakHalf::new(pb.vf, -pb.af, -l.a_min, -l.a_max, l.j_max),
+            dp: pb.dp,
+        }
+    }
+
+    /// Residual, duration, slope and rounding at `vp`.
+    #[inline]
+    pub fn at(&self, vp: Real) -> PeakAt {
+        let (a, b) = (self.h1.at(vp), self.h2.at(vp));
+        PeakAt {
+            residual: a.displacement + b.displacement - self.dp,
+            duration: a.duration + b.duration,
+            slope: a.slope + b.slope,
+            noise: Real::EPSILON * (a.displacement.abs() + b.displacement.abs() + self.dp.abs()),
+        }
+    }
+
+    /// `(D(vp) − Δp, T(vp))`.
+    #[inline]
+    pub fn eval(&self, vp: Real) -> (Real, Real) {
+        let p = self.at(vp);
+        (p.residual, p.duration)
+    }
+
+    /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
+    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: Newton steps with the
+    /// closed-form slope (`D` is smooth on each piece and continuous across breakpoints),
+    /// kept inside the shrinking bracket (bisection otherwise), from the secant point. It
+    /// stops when `D − Δp` is within the rounding of its evaluation, when the bracket reaches
+    /// the resolution of `vp`, or when the step does and `D − Δp` is within 64 times that
+    /// rounding (a tiny step with a larger residual bisects); at most [`MAX_ITERATIONS`]
+    /// evaluations. The returned point is the evaluated one of smallest residual (where `D`
+    /// is steep, near a vanishing peak acceleration where it grows like a square root, the
+    /// two sides of the sign change can differ by more than the rounding).
+    pub fn root(&self, mut a: Real, mut b: Real, ga: Real, gb: Real) -> (Real, Real) {
+        let rising = ga < 0.0;
+        let (mut fa, mut fb) = (ga, gb);
+        let mut x = a - ga * (b - a) / (gb - ga);
+        if !(x > a && x < b) {
+            x = 0.5 * (a + b);
+        }
+        // The evaluated point of smallest residual `(|D − Δp|, vp, T)`.
+        let mut best = (Real::INFINITY, x, Real::NAN);
+        for _ in 0..MAX_ITERATIONS {
+            let p = self.at(x);
+            let f = p.residual;
+            if f.abs() < best.0 {
+                best = (f.abs(), x, p.duration);
+            }
+            if f.abs() <= p.noise {
+                return (x, p.duration);
+            }
+            if (f < 0.0) == rising {
+                (a, fa) = (x, f);
+            } else {
+                (b, fb) = (x, f);
+            }
+            let newton = x - f / p.slope;
+            let next = if newton > a && newton < b {
+                newton
+            } else {
+                0.5 * (a + b)
+            };
+            if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
+                break;
+            }
+            if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
+                // A step below the resolution: converged when D − Δp is near its rounding;
+                // otherwise the slope is huge (a peak acceleration near zero: high case 36601
+                // of the 1 M run), so bisect.
+                if f.abs() <= 64.0 * p.noise {
+                    return (x, p.duration);
+                }
+                x = 0.5 * (a + b);
+            } else {
+                x = next;
+            }
+        }
+        // A bracket end never evaluated here (an end of the interval) may be closer.
+        let (xe, fe) = if fa.abs() < fb.abs() {
+            (a, fa)
+        } else {
+            (b, fb)
+        };
+        if fe.abs() < best.0 {
+            return (xe, self.eval(xe).1);
+        }
+        (best.1, best.2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peak_eval_equals_the_transitions() {
+        // On random problems and peak velocities across the whole velocity range (every
+        // direction and shape of both halves): the residual and duration equal those of
+        // `PositionProblem::eval` (two calls of `transition`) within a few ulp of the
+        // magnitudes, and the slope equals the closed form of `HalfSlope` (`slope`).
+        let mut r = crate::math::SplitMix(41);
+        let mut plateaus = 0;
+        for _ in 0..5000 {
+            let pb = PositionProblem::random(&mut r);
+            let ev = PeakEval::new(&pb);
+            let l = pb.lim;
+            for i in 0..=20 {
+                let vp = l.v_min + (l.v_max - l.v_min) * (i as Real) / 20.0;
+                let (d, t) = pb.eval(vp);
+                let p = ev.at(vp);
+                let (h1, h2) = pb.halves(vp);
+                plateaus += usize::from(h1.t[1] > 0.0) + usize::from(h2.t[1] > 0.0);
+                // The rounding of the segment sums: velocities times durations.
+                let speed = pb.v0.abs() + pb.vf.abs() + 2.0 * vp.abs() + (l.a_max - l.a_min) * t;
+                let scale = speed * t + pb.dp.abs();
+                assert!(
+                    (p.residual - (d - pb.dp)).abs() <= 8.0 * Real::EPSILON * scale,
+                    "{pb:?} at {vp}: {} vs {}",
+                    p.residual,
+                    d - pb.dp
+                );
+                assert!(
+                    (p.duration - t).abs() <= 8.0 * Real::EPSILON * t,
+                    "{pb:?} at {vp}: {} vs {t}",
+                    p.duration
+                );
+                let s = pb.slope(vp);
+                if s.is_finite() {
+                    assert!(
+                        (p.slope - s).abs() <= 1e-9 * (1.0 + s.abs()),
+                        "{pb:?} at {vp}: slope {} vs {s}",
+                        p.slope
+                    );
+                }
+            }
+        }
+        assert!(plateaus > 10_000, "{plateaus}");
+    }
+}
