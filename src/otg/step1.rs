@@ -447,9 +447,35 @@ impl PositionProblem {
 /// gives `N1²·u2² − N2²·u1² = 0`, quadratic or cubic in `x` (linear `D'` with two
 /// plateaus); its roots that come from `N1·u2 = N2·u1` instead are dropped.
 fn stationary_points(
+    halves: (HalfSlope, HalfSlope),
+    lo: Real,
+    hi: Real,
+    out: &mut [Real; 3],
+) -> usize {
+    stationary_points_in(halves, lo, hi, true, out)
+}
+
+/// The window of `(lo, hi)` that can hold a stationary point: `S = N1·u2 + N2·u1 = 0` with
+/// `u1, u2 > 0` inside a piece needs `N1·N2 ≤ 0`. With `N = n1·(x − z)`, `z = −n0/n1`, and
+/// slopes `n1` of one sign that is `[min z, max z]` (widened by 1e-9 of the piece for the
+/// rounding of `z`); otherwise (two rays) the whole piece.
+#[inline]
+fn stationary_window(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> (Real, Real) {
+    if h1.n1 * h2.n1 <= 0.0 {
+        return (lo, hi);
+    }
+    let (z1, z2) = (-h1.n0 / h1.n1, -h2.n0 / h2.n1);
+    let margin = 1e-9 * (hi - lo);
+    (lo.max(z1.min(z2) - margin), hi.min(z1.max(z2) + margin))
+}
+
+/// [`stationary_points`], the cubic's roots searched only inside [`stationary_window`] when
+/// `window` (the tests compare both).
+fn stationary_points_in(
     (h1, h2): (HalfSlope, HalfSlope),
     lo: Real,
     hi: Real,
+    window: bool,
     out: &mut [Real; 3],
 ) -> usize {
     if h1.w1 == 0.0 && h2.w1 == 0.0 {
@@ -489,7 +515,16 @@ fn stationary_points(
             c[k] += q1[k] * h2.w0 - q2[k] * h1.w0;
             c[k + 1] += q1[k] * h2.w1 - q2[k] * h1.w1;
         }
-        cubic_roots_in(&c, lo, hi, &mut raw)
+        let (wlo, whi) = if window {
+            stationary_window(&h1, &h2, lo, hi)
+        } else {
+            (lo, hi)
+        };
+        if wlo < whi {
+            cubic_roots_in(&c, wlo, whi, &mut raw)
+        } else {
+            0
+        }
     };
     // Keep the roots of the sum S = N1·u2 + N2·u1, drop those of the difference.
     let mut m = 0;
@@ -1350,6 +1385,37 @@ mod tests {
             }
         }
         assert!(found > 100, "{found}");
+    }
+
+    #[test]
+    fn the_stationary_window_keeps_every_stationary_point() {
+        // The cubic's roots searched only where N1·N2 ≤ 0 give the same stationary points as
+        // the search over the whole piece, on every piece of random problems.
+        let mut r = crate::math::SplitMix(13);
+        let (mut found, mut narrowed) = (0, 0);
+        for _ in 0..4000 {
+            let pb = PositionProblem::random(&mut r);
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for k in 0..n - 1 {
+                let (lo, hi) = (pts[k], pts[k + 1]);
+                let halves = pb.half_slopes(0.5 * (lo + hi));
+                let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+                let na = stationary_points_in(halves, lo, hi, true, &mut a);
+                let nb = stationary_points_in(halves, lo, hi, false, &mut b);
+                assert_eq!(na, nb, "{pb:?} on [{lo}, {hi}]: {a:?} vs {b:?}");
+                for (x, y) in a[..na].iter().zip(&b[..nb]) {
+                    assert!(
+                        (x - y).abs() <= 1e-12 * (1.0 + x.abs()),
+                        "{pb:?}: {x} vs {y}"
+                    );
+                }
+                found += na;
+                let (wlo, whi) = stationary_window(&halves.0, &halves.1, lo, hi);
+                narrowed += usize::from(wlo > lo || whi < hi);
+            }
+        }
+        assert!(found > 100 && narrowed > 1000, "{found} {narrowed}");
     }
 
     #[test]

@@ -97,7 +97,7 @@ impl PeakHalf {
 
     /// Displacement, duration and slope at peak velocity `vp` (the case split of
     /// `transition`: direction, then plateau when `a0²/2 + J·s·(vp − v0) > lim²`).
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, vp: Real) -> HalfAt {
         let dv = vp - self.v0;
         let d = if dv >= self.direct {
@@ -166,8 +166,9 @@ impl PeakEval {
         }
     }
 
-    /// Residual, duration, slope and rounding at `vp`.
-    #[inline]
+    /// Residual, duration, slope and rounding at `vp` (inlined, so that callers that use
+    /// only the residual and duration do not compute the slope).
+    #[inline(always)]
     pub fn at(&self, vp: Real) -> PeakAt {
         let (a, b) = (self.h1.at(vp), self.h2.at(vp));
         PeakAt {
