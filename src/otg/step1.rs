@@ -546,15 +546,8 @@ fn stationary_points_in(
 /// linear in `vp` and peak accelerations `u > 0` monotone inside the piece, so the end values
 /// bound every factor: interval bounds of both quotients decide the sign when they can.
 #[inline]
-#[cfg(test)]
 fn monotone_sign(h1: &HalfSlope, h2: &HalfSlope, lo: Real, hi: Real) -> Real {
     let (lower, upper) = scaled_slope_bounds(h1, h2, lo, hi);
-    bounds_sign(lower, upper)
-}
-
-/// The sign that slope bounds `[lower, upper]` show (`0`: none).
-#[inline]
-fn bounds_sign(lower: Real, upper: Real) -> Real {
     if lower > 0.0 {
         1.0
     } else if upper < 0.0 {
@@ -562,14 +555,6 @@ fn bounds_sign(lower: Real, upper: Real) -> Real {
     } else {
         0.0
     }
-}
-
-/// The union of two bound intervals; a NaN bound stays NaN (it proves nothing).
-#[inline]
-fn wider((l1, u1): (Real, Real), (l2, u2): (Real, Real)) -> (Real, Real) {
-    let lower = if l2 < l1 || l2.is_nan() { l2 } else { l1 };
-    let upper = if u2 > u1 || u2.is_nan() { u2 } else { u1 };
-    (lower, upper)
 }
 
 /// Lower and upper bounds of `J·D'` on the smooth piece `(lo, hi)` with half slopes
@@ -778,17 +763,9 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     let mut at = (pts[0], g_lo, sign_of(g_lo));
     // One monotone interval [at.0, xb] of direction `dir` (0: unknown): adds its root and moves
     // on.
-    // `bounds`: bounds of `J·D'` on the interval; where they show that `D − Δp` keeps the
-    // sign of a known left end (see [`piece_keeps_sign`]), the right end is not evaluated.
-    let step = |s: &mut Step1,
-                at: &mut (Real, Real, Real),
-                xb: Real,
-                dir: Real,
-                (lower, upper): (Real, Real)| {
+    let step = |s: &mut Step1, at: &mut (Real, Real, Real), xb: Real, dir: Real| {
         let (xa, ga, sa) = *at;
-        if xb != l.v_max
-            && (sa * dir > 0.0 || piece_keeps_sign(ga, lower, upper, (xb - xa) / l.j_max))
-        {
+        if xb != l.v_max && sa * dir > 0.0 {
             *at = (xb, Real::NAN, sa);
             return;
         }
@@ -813,33 +790,30 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     // The pending monotone run ends at run_end with direction run_sign (0: none pending).
     let mut run_sign = 0.0;
     let mut run_end = at.0;
-    // Bounds of `J·D'` over the pending run.
-    let mut run_bounds = (Real::NAN, Real::NAN);
     for k in 0..n - 1 {
         let (lo, hi) = (pts[k], pts[k + 1]);
         if hi <= lo {
             continue;
         }
         let (h1, h2) = ev.half_slopes(0.5 * (lo + hi));
-        let (lower, upper) = scaled_slope_bounds(&h1, &h2, lo, hi);
-        let sign = bounds_sign(lower, upper);
-        if sign != 0.0 && run_sign == sign {
+        let sign = monotone_sign(&h1, &h2, lo, hi);
+        if sign != 0.0 && (run_sign == 0.0 || run_sign == sign) {
+            run_sign = sign;
             run_end = hi;
-            run_bounds = wider(run_bounds, (lower, upper));
             continue;
         }
         if run_sign != 0.0 {
-            step(&mut s, &mut at, run_end, run_sign, run_bounds);
+            step(&mut s, &mut at, run_end, run_sign);
         }
         if sign != 0.0 {
             run_sign = sign;
             run_end = hi;
-            run_bounds = (lower, upper);
             continue;
         }
         run_sign = 0.0;
         // A piece on which D − Δp keeps the sign of its left end holds no root: no stationary
         // points needed (`at.0 == lo` here: every step ends where the next piece starts).
+        let (lower, upper) = scaled_slope_bounds(&h1, &h2, lo, hi);
         let ga = if at.1.is_nan() { g(lo) } else { at.1 };
         at.1 = ga;
         if piece_keeps_sign(ga, lower, upper, (hi - lo) / l.j_max) {
@@ -852,12 +826,12 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         for i in 0..=ns {
             let xb = if i < ns { sp[i] } else { hi };
             let dir = slope_sign(&h1, &h2, 0.5 * (at.0 + xb));
-            step(&mut s, &mut at, xb, dir, (lower, upper));
+            step(&mut s, &mut at, xb, dir);
         }
         run_end = hi;
     }
     if run_sign != 0.0 {
-        step(&mut s, &mut at, run_end, run_sign, run_bounds);
+        step(&mut s, &mut at, run_end, run_sign);
     }
 
     // Profiles whose acceleration turns without passing through zero.
