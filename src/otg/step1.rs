@@ -371,8 +371,8 @@ pub(crate) struct HalfSlope {
 
 impl HalfSlope {
     /// The half from `(v0, a0)` to `(vp, 0)` under `a_min < 0 < a_max`, jerk `jm` (the same
-    /// case split as [`transition`]; the tests' reference of `PeakEval::half_slopes`).
-    #[cfg(test)]
+    /// case split as [`transition`]).
+    #[inline]
     pub fn new(v0: Real, a0: Real, vp: Real, a_max: Real, a_min: Real, jm: Real) -> Self {
         let dv = vp - v0;
         let up = dv >= a0 * 0.5 * a0.abs() / jm;
@@ -405,9 +405,8 @@ impl HalfSlope {
 }
 
 impl PositionProblem {
-    /// The slopes of the two halves' displacements at peak velocity `vp` (the reference of
-    /// `PeakEval::half_slopes`, which step 1 uses).
-    #[cfg(test)]
+    /// The slopes of the two halves' displacements at peak velocity `vp`.
+    #[inline]
     pub fn half_slopes(&self, vp: Real) -> (HalfSlope, HalfSlope) {
         let l = &self.lim;
         (
@@ -795,7 +794,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         if hi <= lo {
             continue;
         }
-        let (h1, h2) = ev.half_slopes(0.5 * (lo + hi));
+        let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
         let sign = monotone_sign(&h1, &h2, lo, hi);
         if sign != 0.0 && (run_sign == 0.0 || run_sign == sign) {
             run_sign = sign;

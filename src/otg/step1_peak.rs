@@ -17,7 +17,7 @@
 //! [`PeakEval::root`] is step 1's root finder on a monotone interval (bracketed Newton on this
 //! slope, bisection otherwise); the hot path never calls `transition` for a peak profile.
 
-use super::step1::{HalfSlope, PositionProblem};
+use super::step1::PositionProblem;
 use crate::Real;
 use crate::otg::roots::MAX_ITERATIONS;
 
@@ -41,10 +41,6 @@ struct Direction {
     t2_plateau: Real,
     /// `s·J/12` (the jerk term of the displacement).
     jerk_12: Real,
-    /// The slope's closed form on a piece without plateau in this direction.
-    free: HalfSlope,
-    /// The slope's closed form on a piece with a plateau in this direction.
-    plateau: HalfSlope,
 }
 
 /// One half: the transition from `(v0, a0)` to `(vp, 0)` as a function of `vp`.
@@ -86,18 +82,6 @@ impl PeakHalf {
             t0_plateau: ((lim - s * a0) * inv_j).max(0.0),
             t2_plateau: (lim * inv_j).max(0.0),
             jerk_12: s * jm / 12.0,
-            free: HalfSlope {
-                n0: 0.5 * (0.5 * a0 * a0 - jm * s * v0),
-                n1: 1.5 * s * jm,
-                w0: 0.5 * a0 * a0 - jm * s * v0,
-                w1: s * jm,
-            },
-            plateau: HalfSlope {
-                n0: 0.5 * (lim * lim),
-                n1: s * jm,
-                w0: lim * lim,
-                w1: 0.0,
-            },
         };
         Self {
             v0,
@@ -108,23 +92,6 @@ impl PeakHalf {
             direct: a0 * 0.5 * a0.abs() * inv_j,
             up: direction(1.0, a_max),
             down: direction(-1.0, -a_min),
-        }
-    }
-
-    /// The closed form of the slope on the smooth piece that holds `vp` (the case split of
-    /// `HalfSlope::new`, its fields computed once here).
-    #[inline]
-    pub fn slope_form(&self, vp: Real) -> HalfSlope {
-        let dv = vp - self.v0;
-        let d = if dv >= self.direct {
-            &self.up
-        } else {
-            &self.down
-        };
-        if self.h + self.jm * d.s * dv > d.lim2 {
-            d.plateau
-        } else {
-            d.free
         }
     }
 
@@ -210,13 +177,6 @@ impl PeakEval {
             slope: a.slope + b.slope,
             noise: Real::EPSILON * (a.displacement.abs() + b.displacement.abs() + self.dp.abs()),
         }
-    }
-
-    /// The closed forms of both halves' slopes on the smooth piece that holds `vp` (those of
-    /// `PositionProblem::half_slopes`, the tests' reference).
-    #[inline]
-    pub fn half_slopes(&self, vp: Real) -> (HalfSlope, HalfSlope) {
-        (self.h1.slope_form(vp), self.h2.slope_form(vp))
     }
 
     /// `(D(vp) − Δp, T(vp))`.
@@ -340,21 +300,5 @@ mod tests {
             }
         }
         assert!(plateaus > 10_000, "{plateaus}");
-    }
-
-    #[test]
-    fn slope_forms_equal_half_slopes() {
-        // The precomputed slope forms are those of `HalfSlope::new`, bit for bit, at random
-        // peak velocities (never exactly at a breakpoint, where the two may pick either side).
-        let mut r = crate::math::SplitMix(43);
-        for _ in 0..5000 {
-            let pb = PositionProblem::random(&mut r);
-            let ev = PeakEval::new(&pb);
-            let l = pb.lim;
-            for _ in 0..20 {
-                let vp = r.range([l.v_min, l.v_max]);
-                assert_eq!(ev.half_slopes(vp), pb.half_slopes(vp), "{pb:?} at {vp}");
-            }
-        }
     }
 }
