@@ -10,11 +10,15 @@
 //! and the cruises at `v_max` / `v_min` when `D` there falls short. On every smooth piece the
 //! slope of `D` has the closed form of [`HalfSlope`]. Where interval bounds of that slope over
 //! the piece show one sign, the piece is monotone, and consecutive monotone pieces of one
-//! direction are merged (only the ends of the merged run are evaluated); on any other piece
-//! the zeros of the slope, the roots of a polynomial of degree ≤ 3, split it into monotone
-//! sub-intervals. Each monotone interval holds at most one root, found by one bracketed
-//! Newton on the closed-form slope ([`PeakEval::root`]; no sampling, no local
-//! searches). The head / tail families are searched only where they
+//! direction are merged (only the ends of the merged run are evaluated); any other piece on
+//! which those bounds show that `D − Δp` keeps the sign of its left end (mean value theorem)
+//! holds no root and is passed over; the rest are split into monotone sub-intervals at the
+//! zeros of the slope, the roots of a polynomial of degree ≤ 3 (searched only where the two
+//! halves' slope numerators have opposite signs, the only place a zero can be). Each
+//! monotone interval holds at most one root, found by one bracketed Newton on the
+//! closed-form slope ([`PeakEval::root`]; no sampling, no local searches). `D`, `T` and the
+//! slope are evaluated by [`PeakEval`] (the halves' constants computed once per call), not
+//! by [`transition`]. The head / tail families are searched only where they
 //! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
 //! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
 //! ranges, from which `blocked.rs` decides the blocked intervals gap by gap.
@@ -744,7 +748,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     // the stationary points of D (closed form, see [`PositionProblem::stationary_points`])
     // into monotone sub-intervals, whose direction is the sign of the closed-form slope at
     // their middle ([`slope_sign`]). Each monotone interval with a sign change holds exactly
-    // one root, found by one bounded Brent (D is continuous across breakpoints). Two roots
+    // one root, found by one bracketed Newton (D is continuous across breakpoints). Two roots
     // close together (a narrow dip) lie on both sides of the stationary point between them.
     // An interval on which D moves away from Δp holds no root and keeps the sign of D − Δp,
     // so its right end is not evaluated (only when a later interval needs it for a bracket).
