@@ -29,11 +29,13 @@
 //! - `transition`: time-optimal velocity transitions (the halves of every profile).
 //! - `step1`: per-DOF time-optimal profile = half 1 to a peak velocity, cruise, half 2; the
 //!   candidates are the roots of the displacement in the peak velocity, plus cruises at the
-//!   limits.
+//!   limits; `step1_peak` evaluates that displacement from per-call constants, `step1_turn`
+//!   holds the head / tail families (a turning acceleration instead of a peak velocity).
 //! - `blocked`: the blocked duration intervals: each gap between consecutive candidate
 //!   durations is feasible or blocked as a whole, decided once, lazily (closed-form bound of
 //!   `step2_bound`, else step 2 as the witness).
-//! - `step2`: a profile of a prescribed duration (cruise at a free velocity).
+//! - `step2`: a profile of a prescribed duration (cruise at a free velocity); `step2_newton`
+//!   its peak-family roots by bracketed Newton on closed-form slopes.
 //! - `velocity`: the velocity interface (steps 1 and 2).
 //! - `roots`: bounded Brent and bracketed Newton: every iteration count is capped, so a
 //!   worst-case time exists.
@@ -84,10 +86,11 @@
 //!   durations are tried, each building the DOFs until the first that fails (the one that
 //!   failed last is tried first), every search has a fixed number of grid points and every
 //!   root finder a fixed iteration cap. [`Trajectory::work`] counts what one calculation did.
-//! - Speed: step 1 isolates the roots of the displacement exactly per smooth piece (its
-//!   stationary points come from a polynomial of degree ≤ 3), then one bracketed Newton per
-//!   monotone part; the whole `update` is still about 1.3× (instructions) to 1.4–1.8× (time)
-//!   slower than rsruckig's closed forms (README, OTG section).
+//! - Speed: step 1 isolates the roots of the displacement exactly per smooth piece, in the
+//!   peak velocity and in the head / tail families' turning acceleration (stationary points
+//!   from polynomials of degree ≤ 3), then one bracketed Newton per monotone part; step 2's
+//!   peak roots by Newton too. The whole `update` is about 1.03× (instructions) and 1.06–1.10×
+//!   (time, 3–7 DOF; 1.3× at 1 DOF) rsruckig's closed forms (README, OTG section).
 
 // Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
 #![allow(clippy::needless_range_loop)]
