@@ -275,6 +275,73 @@ fn safe_newton(c: &[Real; 4], mut a: Real, mut b: Real, fa: Real, fb: Real, star
     x
 }
 
+/// One evaluation of `D − Δp` on a monotone parameter range: `(g, T, dg/dx, rounding of g)`.
+pub(crate) type Point = (Real, Real, Real, Real);
+
+/// The root of a monotone `g` (step 1's `D − Δp` in the peak velocity or in the turning
+/// acceleration) in `[a, b]` (`a < b`), where `g` is monotone and `ga = g(a)`, `gb = g(b)`
+/// have opposite signs, as `(x, T, g)` of the evaluated point of smallest residual: Newton
+/// steps with the closed-form slope kept inside the shrinking bracket (bisection otherwise),
+/// from the secant point. It stops
+/// when `g` is within the rounding of its evaluation, when the bracket reaches the resolution
+/// of `x`, or when the step does and `g` is within 64 times that rounding (a tiny step with a
+/// larger residual bisects: near a vanishing turning peak `u` the slope grows without bound);
+/// at most [`MAX_ITERATIONS`] evaluations.
+#[inline]
+pub(crate) fn monotone_root(
+    f: impl Fn(Real) -> Point,
+    mut a: Real,
+    mut b: Real,
+    ga: Real,
+    gb: Real,
+) -> (Real, Real, Real) {
+    let rising = ga < 0.0;
+    let (mut fa, mut fb) = (ga, gb);
+    let mut x = a - ga * (b - a) / (gb - ga);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
+    let mut best = (Real::INFINITY, x, Real::NAN, Real::NAN);
+    for _ in 0..MAX_ITERATIONS {
+        let (g, t, d, noise) = f(x);
+        if g.abs() < best.0 {
+            best = (g.abs(), x, t, g);
+        }
+        if g.abs() <= noise {
+            return (x, t, g);
+        }
+        if (g < 0.0) == rising {
+            (a, fa) = (x, g);
+        } else {
+            (b, fb) = (x, g);
+        }
+        let newton = x - g / d;
+        let next = if newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+        if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
+            break;
+        }
+        if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
+            if g.abs() <= 64.0 * noise {
+                return (x, t, g);
+            }
+            x = 0.5 * (a + b);
+        } else {
+            x = next;
+        }
+    }
+    // A bracket end never evaluated here (an end of the range) may be closer.
+    let xe = if fa.abs() < fb.abs() { a } else { b };
+    if fa.abs().min(fb.abs()) < best.0 {
+        let (g, t, _, _) = f(xe);
+        return (xe, t, g);
+    }
+    (best.1, best.2, best.3)
+}
+
 /// Golden-section iterations of [`golden_min`] (the bracket shrinks to 0.618^60 ≈ 3e-13).
 const GOLDEN_ITERATIONS: usize = 60;
 

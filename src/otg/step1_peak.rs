@@ -19,7 +19,7 @@
 
 use super::step1::PositionProblem;
 use crate::Real;
-use crate::otg::roots::MAX_ITERATIONS;
+use crate::otg::roots::monotone_root;
 
 /// One direction (`s = ±1`) of a half: its constants.
 #[derive(Clone, Copy, Debug)]
@@ -187,69 +187,18 @@ impl PeakEval {
     }
 
     /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
-    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: Newton steps with the
-    /// closed-form slope (`D` is smooth on each piece and continuous across breakpoints),
-    /// kept inside the shrinking bracket (bisection otherwise), from the secant point. It
-    /// stops when `D − Δp` is within the rounding of its evaluation, when the bracket reaches
-    /// the resolution of `vp`, or when the step does and `D − Δp` is within 64 times that
-    /// rounding (a tiny step with a larger residual bisects); at most [`MAX_ITERATIONS`]
-    /// evaluations. The returned point is the evaluated one of smallest residual (where `D`
-    /// is steep, near a vanishing peak acceleration where it grows like a square root, the
-    /// two sides of the sign change can differ by more than the rounding).
-    pub fn root(&self, mut a: Real, mut b: Real, ga: Real, gb: Real) -> (Real, Real) {
-        let rising = ga < 0.0;
-        let (mut fa, mut fb) = (ga, gb);
-        let mut x = a - ga * (b - a) / (gb - ga);
-        if !(x > a && x < b) {
-            x = 0.5 * (a + b);
-        }
-        // The evaluated point of smallest residual `(|D − Δp|, vp, T)`.
-        let mut best = (Real::INFINITY, x, Real::NAN);
-        for _ in 0..MAX_ITERATIONS {
+    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: [`monotone_root`] with the
+    /// closed-form slope (`D` is smooth on each piece and continuous across breakpoints). The
+    /// returned point is the evaluated one of smallest residual (where `D` is steep, near a
+    /// vanishing peak acceleration where it grows like a square root, the two sides of the
+    /// sign change can differ by more than the rounding).
+    pub fn root(&self, a: Real, b: Real, ga: Real, gb: Real) -> (Real, Real) {
+        let point = |x: Real| {
             let p = self.at(x);
-            let f = p.residual;
-            if f.abs() < best.0 {
-                best = (f.abs(), x, p.duration);
-            }
-            if f.abs() <= p.noise {
-                return (x, p.duration);
-            }
-            if (f < 0.0) == rising {
-                (a, fa) = (x, f);
-            } else {
-                (b, fb) = (x, f);
-            }
-            let newton = x - f / p.slope;
-            let next = if newton > a && newton < b {
-                newton
-            } else {
-                0.5 * (a + b)
-            };
-            if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
-                break;
-            }
-            if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
-                // A step below the resolution: converged when D − Δp is near its rounding;
-                // otherwise the slope is huge (a peak acceleration near zero: high case 36601
-                // of the 1 M run), so bisect.
-                if f.abs() <= 64.0 * p.noise {
-                    return (x, p.duration);
-                }
-                x = 0.5 * (a + b);
-            } else {
-                x = next;
-            }
-        }
-        // A bracket end never evaluated here (an end of the interval) may be closer.
-        let (xe, fe) = if fa.abs() < fb.abs() {
-            (a, fa)
-        } else {
-            (b, fb)
+            (p.residual, p.duration, p.slope, p.noise)
         };
-        if fe.abs() < best.0 {
-            return (xe, self.eval(xe).1);
-        }
-        (best.1, best.2)
+        let (vp, t, _) = monotone_root(point, a, b, ga, gb);
+        (vp, t)
     }
 }
 

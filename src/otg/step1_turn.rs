@@ -33,7 +33,7 @@
 use super::profile::integrate;
 #[cfg(test)]
 use super::roots::brent;
-use super::roots::{MAX_ITERATIONS, cubic_roots_in, quadratic_roots};
+use super::roots::{Point, cubic_roots_in, monotone_root, quadratic_roots};
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use super::transition::{Transition, transition};
 use crate::Real;
@@ -547,71 +547,6 @@ fn sign_of(x: Real) -> Real {
     } else {
         0.0
     }
-}
-
-/// One evaluation of `D − Δp` on a monotone parameter range: `(g, T, dg/dx, rounding of g)`.
-type Point = (Real, Real, Real, Real);
-
-/// The root of `g` in `[a, b]` (`a < b`), where `g` is monotone and `ga = g(a)`, `gb = g(b)`
-/// have opposite signs, as `(x, T, g)` of the evaluated point of smallest residual: Newton
-/// steps with the closed-form slope kept inside the shrinking bracket (bisection otherwise),
-/// from the secant point, as [`PositionProblem::peak_root`] does for the peak family. It stops
-/// when `g` is within the rounding of its evaluation, when the bracket reaches the resolution
-/// of `x`, or when the step does and `g` is within 64 times that rounding (a tiny step with a
-/// larger residual bisects: near a vanishing turning peak `u` the slope grows without bound);
-/// at most [`MAX_ITERATIONS`] evaluations.
-fn monotone_root(
-    f: impl Fn(Real) -> Point,
-    mut a: Real,
-    mut b: Real,
-    ga: Real,
-    gb: Real,
-) -> (Real, Real, Real) {
-    let rising = ga < 0.0;
-    let (mut fa, mut fb) = (ga, gb);
-    let mut x = a - ga * (b - a) / (gb - ga);
-    if !(x > a && x < b) {
-        x = 0.5 * (a + b);
-    }
-    let mut best = (Real::INFINITY, x, Real::NAN, Real::NAN);
-    for _ in 0..MAX_ITERATIONS {
-        let (g, t, d, noise) = f(x);
-        if g.abs() < best.0 {
-            best = (g.abs(), x, t, g);
-        }
-        if g.abs() <= noise {
-            return (x, t, g);
-        }
-        if (g < 0.0) == rising {
-            (a, fa) = (x, g);
-        } else {
-            (b, fb) = (x, g);
-        }
-        let newton = x - g / d;
-        let next = if newton > a && newton < b {
-            newton
-        } else {
-            0.5 * (a + b)
-        };
-        if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
-            break;
-        }
-        if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
-            if g.abs() <= 64.0 * noise {
-                return (x, t, g);
-            }
-            x = 0.5 * (a + b);
-        } else {
-            x = next;
-        }
-    }
-    // A bracket end never evaluated here (an end of the range) may be closer.
-    let xe = if fa.abs() < fb.abs() { a } else { b };
-    if fa.abs().min(fb.abs()) < best.0 {
-        let (g, t, _, _) = f(xe);
-        return (xe, t, g);
-    }
-    (best.1, best.2, best.3)
 }
 
 /// The roots of `g = D − Δp` on `[x_lo, x_hi]`, split at the ascending points `pts` into
