@@ -853,6 +853,11 @@ mod tests {
         });
     }
 
+    /// The turning range `(lo, hi)` of the head family of sign `sg`, if it is not empty.
+    fn turning_range(pb: &PositionProblem, sg: Real) -> Option<(Real, Real)> {
+        let ((lo, hi), _) = turn_ranges(pb, sg)?;
+        ((hi - lo) * sg > 0.0).then_some((lo, hi))
+    }
     #[test]
     fn closed_form_run_ends_mostly_need_no_head_profile() {
         // How often a run end of the turning range needs the head profile because the closed
@@ -1046,12 +1051,9 @@ mod tests {
         for _ in 0..2000 {
             let pb = PositionProblem::random(&mut r);
             for sg in [1.0, -1.0] {
-                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                let Some((lo, hi)) = turning_range(&pb, sg) else {
                     continue;
                 };
-                if (hi - lo) * sg <= 0.0 {
-                    continue;
-                }
                 let m = Mirrored::new(&pb, sg);
                 let (x_lo, x_hi) = (sg * lo, sg * hi);
                 let mut pts = [0.0; 10];
@@ -1094,12 +1096,9 @@ mod tests {
             let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
             for sg in [1.0, -1.0] {
-                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                let Some((lo, hi)) = turning_range(&pb, sg) else {
                     continue;
                 };
-                if (hi - lo) * sg <= 0.0 {
-                    continue;
-                }
                 let m = Mirrored::new(&pb, sg);
                 let (x_lo, x_hi) = (sg * lo, sg * hi);
                 let mut pts = [0.0; 10];
@@ -1153,12 +1152,9 @@ mod tests {
         for _ in 0..4000 {
             let pb = PositionProblem::random(&mut r);
             for sg in [1.0, -1.0] {
-                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                let Some((lo, hi)) = turning_range(&pb, sg) else {
                     continue;
                 };
-                if (hi - lo) * sg <= 0.0 {
-                    continue;
-                }
                 let m = Mirrored::new(&pb, sg);
                 for f in [0.0, 0.11, 0.37, 0.5, 0.83, 1.0] {
                     let a1 = lo + f * (hi - lo);
@@ -1192,12 +1188,9 @@ mod tests {
         for _ in 0..3000 {
             let pb = PositionProblem::random(&mut r);
             for sg in [1.0, -1.0] {
-                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                let Some((lo, hi)) = turning_range(&pb, sg) else {
                     continue;
                 };
-                if (hi - lo) * sg <= 0.0 {
-                    continue;
-                }
                 let h = 1e-6 * (hi - lo).abs();
                 for f in [0.13, 0.37, 0.61, 0.89] {
                     let x = lo + f * (hi - lo);
