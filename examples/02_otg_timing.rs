@@ -2,7 +2,9 @@
 //! the same pre-drawn inputs in the same run: mean, p99 and max per DOF count, and the ratios
 //! (ours / rsruckig). Criterion (`benches/otg.rs`) reports typical times only.
 //!
-//! `cargo run --release --example 02_otg_timing [inputs per DOF count, default 20000]`
+//! `cargo run --release --example 02_otg_timing [inputs per DOF count, default 20000] [DOF counts,
+//! comma-separated, default 1,3,6,7]` (one DOF count alone is what a per-count profile needs, e.g.
+//! `valgrind --tool=callgrind target/release/examples/02_otg_timing 100 1`).
 //!
 //! What the calculations do over the families' CI cases (missed-root searches, durations
 //! tried, every other `CalculationWork` counter): `10_otg_tail work`.
@@ -98,14 +100,23 @@ fn main() {
          | ratio mean | ratio p99 | ratio max | not Working (ours / rsruckig) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let dofs: Vec<usize> = match std::env::args().nth(2) {
+        Some(list) => list
+            .split(',')
+            .filter_map(|d| d.trim().parse().ok())
+            .collect(),
+        None => vec![1, 3, 6, 7],
+    };
     macro_rules! row {
         ($($k:literal)*) => {$(
-            let (o, r, ob, rb) = run::<$k>(n);
-            println!(
-                "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} / {} |",
-                $k, o.mean, o.p99, o.max, r.mean, r.p99, r.max,
-                o.mean / r.mean, o.p99 / r.p99, o.max / r.max, ob, rb
-            );
+            if dofs.contains(&$k) {
+                let (o, r, ob, rb) = run::<$k>(n);
+                println!(
+                    "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} / {} |",
+                    $k, o.mean, o.p99, o.max, r.mean, r.p99, r.max,
+                    o.mean / r.mean, o.p99 / r.p99, o.max / r.max, ob, rb
+                );
+            }
         )*};
     }
     row!(1 3 6 7);
