@@ -5,7 +5,7 @@ use super::blocked::Gaps;
 use super::brake::brake;
 use super::input::{ControlInterface, Limits, OtgInput, Synchronization};
 use super::profile::Profile;
-use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1};
+use super::step1::{Candidate, Family, PositionProblem, Step1, end_tolerances, step1_into};
 use super::step2::{missed_root, step2_with};
 use super::step2_newton::Halves;
 use super::trajectory::Trajectory;
@@ -341,7 +341,7 @@ pub(crate) fn calculate<const N: usize>(
                 lim,
             };
             d.problem = Some(pb);
-            d.s1 = step1(&pb);
+            step1_into(&pb, &mut d.s1);
             match &d.s1 {
                 Some(s) => {
                     d.t_min = d.brake + s.t_min();

@@ -598,10 +598,20 @@ impl Step1 {
     }
 }
 
-/// Step 1 for one DOF; `None` when no candidate was found (numerical failure).
-#[inline(never)]
+/// Step 1 for one DOF; `None` when no candidate was found (numerical failure). The
+/// calculator calls [`step1_into`]; this form serves the tests of every stage.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
-    let mut s = Step1::default();
+    let mut out = None;
+    step1_into(pb, &mut out);
+    out
+}
+
+/// [`step1`] written in place into `out` (the calculator's per-DOF slot: no copy of the
+/// candidate array on return); `None` when no candidate was found.
+#[inline(never)]
+pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
+    let s = out.insert(Step1::default());
     let l = pb.lim;
     let dp = pb.dp;
 
@@ -635,7 +645,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         let c = Candidate { duration, ..c };
         if check(pb, &c) {
             s.add(c);
-            return Some(s);
+            return;
         }
     }
 
@@ -719,7 +729,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         *at = (xb, gb, sign_of(gb));
     };
     if at.1 == 0.0 {
-        root(&mut s, at.0);
+        root(s, at.0);
     }
     // The pending monotone run ends at run_end with direction run_sign (0: none pending).
     let mut run_sign = 0.0;
@@ -737,7 +747,7 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
             continue;
         }
         if run_sign != 0.0 {
-            step(&mut s, &mut at, run_end, run_sign);
+            step(s, &mut at, run_end, run_sign);
         }
         if sign != 0.0 {
             run_sign = sign;
@@ -760,12 +770,12 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         for i in 0..=ns {
             let xb = if i < ns { sp[i] } else { hi };
             let dir = slope_sign(&h1, &h2, 0.5 * (at.0 + xb));
-            step(&mut s, &mut at, xb, dir);
+            step(s, &mut at, xb, dir);
         }
         run_end = hi;
     }
     if run_sign != 0.0 {
-        step(&mut s, &mut at, run_end, run_sign);
+        step(s, &mut at, run_end, run_sign);
     }
 
     // Profiles whose acceleration turns without passing through zero.
@@ -775,7 +785,8 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
     }
 
     if s.count == 0 {
-        return None;
+        *out = None;
+        return;
     }
     let mut best = 0;
     for k in 1..s.count {
@@ -784,7 +795,6 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
         }
     }
     s.best = best;
-    Some(s)
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
