@@ -137,7 +137,7 @@ fn cubic_eval(c: &[Real; 4], x: Real) -> (Real, Real) {
 /// c[3] x³` inside the open interval `(lo, hi)`, ascending, written to `out`; returns the
 /// count. Leading coefficients may vanish. Bounded: at most 3 monotone pieces, each with at
 /// most [`POLY_ITERATIONS`] safeguarded Newton steps, started from the closed-form root of
-/// the piece ([`cubic_closed_form`]) so that one or two steps usually reach the resolution.
+/// the piece ([`cubic_closed_forms`]) so that one or two steps usually reach the resolution.
 pub(crate) fn cubic_roots_in(c: &[Real; 4], lo: Real, hi: Real, out: &mut [Real; 3]) -> usize {
     roots_in_pieces(c, lo, hi, out, true)
 }
@@ -165,6 +165,8 @@ fn roots_in_pieces(
     n += 1;
     let mut count = 0;
     let (mut fa, _) = cubic_eval(c, lo);
+    // The closed-form roots, computed once for all pieces (one `acos` and one `sin_cos`).
+    let mut forms = None;
     for k in 1..n {
         let (a, b) = (pts[k - 1], pts[k]);
         let (fb, _) = cubic_eval(c, b);
@@ -176,7 +178,12 @@ fn roots_in_pieces(
             // `#critical points ≤ a` among the real roots (they interlace).
             let start = if closed_form_start {
                 let rank = crit[..nc].iter().filter(|&&x| x <= a).count();
-                cubic_closed_form(c, rank)
+                let (roots, m) = *forms.get_or_insert_with(|| cubic_closed_forms(c));
+                if m == 0 {
+                    Real::NAN
+                } else {
+                    roots[rank.min(m - 1)]
+                }
             } else {
                 Real::NAN
             };
@@ -189,18 +196,27 @@ fn roots_in_pieces(
 }
 
 /// The real root of rank `rank` (ascending from 0) of the cubic `c[0] + c[1] x + c[2] x² +
-/// c[3] x³` in closed form (the only one when there is one; Cardano with one real root, the
-/// trigonometric form with three, a quadratic or a line when `c[3] = 0`); possibly
-/// inaccurate (cancellation) or NaN: only a start for [`safe_newton`], which keeps the
-/// bracket.
+/// c[3] x³` in closed form ([`cubic_closed_forms`]; the only one when there is one); NaN when
+/// there is none.
+#[cfg(test)]
 fn cubic_closed_form(c: &[Real; 4], rank: usize) -> Real {
+    let (roots, n) = cubic_closed_forms(c);
+    if n == 0 {
+        Real::NAN
+    } else {
+        roots[rank.min(n - 1)]
+    }
+}
+
+/// The real roots of the cubic `c[0] + c[1] x + c[2] x² + c[3] x³` in closed form, ascending,
+/// and their count: Cardano with one real root, the trigonometric form with three (one
+/// `acos` and one `sin_cos` for all three), a quadratic or a line when `c[3] = 0`; possibly
+/// inaccurate (cancellation) or NaN: only starts for [`safe_newton`], which keeps the
+/// bracket.
+fn cubic_closed_forms(c: &[Real; 4]) -> ([Real; 3], usize) {
     if c[3] == 0.0 {
         let (r, n) = quadratic_roots(c[2], c[1], c[0]);
-        return match n {
-            0 => Real::NAN,
-            1 => r[0],
-            _ => r[rank.min(1)],
-        };
+        return ([r[0], r[1], Real::NAN], n);
     }
     // x = t − a/3 gives t³ + p·t + q = 0 with p = b − a²/3, q = 2a³/27 − ab/3 + d.
     let (a, b, d) = (c[2] / c[3], c[1] / c[3], c[0] / c[3]);
@@ -213,19 +229,29 @@ fn cubic_closed_form(c: &[Real; 4], rank: usize) -> Real {
         // One real root: t = u − p/(3u) with u = ∛(−q/2 − sign(q)·√disc) (no cancellation).
         let u = (-hq - disc.sqrt().copysign(hq)).cbrt();
         let t = if u == 0.0 { 0.0 } else { u - hp / u };
-        return t - shift;
+        return ([t - shift, Real::NAN, Real::NAN], 1);
     }
-    // Three real roots (p ≤ 0): t_k = 2r·cos((φ − 2πk)/3), r = √(−p/3), cos φ = −q/(2r³);
-    // k = 0, 1, 2 give the largest, the middle and the smallest.
+    // Three real roots (p ≤ 0): t_k = 2r·cos(θ − 2πk/3), θ = φ/3, r = √(−p/3),
+    // cos φ = −q/(2r³); k = 0, 1, 2 give the largest, the middle and the smallest, and
+    // cos(θ ∓ 2π/3) = −cos θ / 2 ± (√3/2)·sin θ.
     let r = (-hp).sqrt();
     let cos_phi = if r == 0.0 {
         0.0
     } else {
         (-hq / (r * r * r)).clamp(-1.0, 1.0)
     };
-    const TWO_PI_3: Real = 2.0 * core::f64::consts::PI / 3.0;
-    let k = 2 - rank.min(2);
-    2.0 * r * (cos_phi.acos() / 3.0 - TWO_PI_3 * k as Real).cos() - shift
+    let (sin, cos) = (cos_phi.acos() / 3.0).sin_cos();
+    const HALF_SQRT_3: Real = 0.866_025_403_784_438_6;
+    let (mid, far) = (-0.5 * cos, HALF_SQRT_3 * sin);
+    let two_r = 2.0 * r;
+    (
+        [
+            two_r * (mid - far) - shift,
+            two_r * (mid + far) - shift,
+            two_r * cos - shift,
+        ],
+        3,
+    )
 }
 
 /// A root of the cubic in `[a, b]`, monotone there with `f(a) = fa` and `f(b) = fb` of

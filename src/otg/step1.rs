@@ -21,7 +21,9 @@
 //! by [`transition`]. The head / tail families are searched only where they
 //! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
 //! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
-//! ranges, from which `blocked.rs` decides the blocked intervals gap by gap.
+//! ranges, from which `blocked.rs` decides the blocked intervals gap by gap. The calculator
+//! calls [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the
+//! candidate array on return).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
