@@ -92,24 +92,28 @@ struct DofPlan {
 /// rounding residue in the acceleration (of the order of ε times the largest acceleration on
 /// the way, far above what [`Profile::push`] snaps), and a residue of 1e-14 over a 97 s cruise
 /// took the velocity 1.1e-12 past its limit (asymmetric case 179010 of the 10 M run).
-/// `halves`: those of `c.vp` if already evaluated.
+/// `halves`: those of `c.vp` if already evaluated. A peak candidate is pushed from its halves
+/// directly (the segments [`PositionProblem::segments`] would list, in the same order: it
+/// skips the zero durations that [`Profile::push`] skips).
 fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate, halves: Option<&Halves>) {
-    if c.family == Family::Peak && c.tc > 0.0 {
+    if c.family == Family::Peak {
         let (h1, h2) = halves.copied().unwrap_or_else(|| pb.halves(c.vp));
         let before = p.count;
         for k in 0..3 {
             p.push(h1.j[k], h1.t[k]);
         }
-        let k = p.count;
-        let a_scale = pb.lim.a_max.max(-pb.lim.a_min);
-        if k > before
-            && (p.v[k] - c.vp).abs() <= 1e-9 * (1.0 + c.vp.abs())
-            && p.a[k].abs() <= 1e-9 * (1.0 + a_scale)
-        {
-            p.v[k] = c.vp;
-            p.a[k] = 0.0;
+        if c.tc > 0.0 {
+            let k = p.count;
+            let a_scale = pb.lim.a_max.max(-pb.lim.a_min);
+            if k > before
+                && (p.v[k] - c.vp).abs() <= 1e-9 * (1.0 + c.vp.abs())
+                && p.a[k].abs() <= 1e-9 * (1.0 + a_scale)
+            {
+                p.v[k] = c.vp;
+                p.a[k] = 0.0;
+            }
+            p.push(0.0, c.tc);
         }
-        p.push(0.0, c.tc);
         for k in (0..3).rev() {
             p.push(h2.j[k], h2.t[k]);
         }
@@ -263,7 +267,7 @@ fn build_dof<const N: usize>(
         // The real profile of a candidate, built in `out` and checked (the only check of a
         // step-2 profile: step 2 goes on searching when this rejects one).
         let build = |out: &mut Profile, c: &Candidate, halves: Option<&Halves>| {
-            *out = d.start;
+            out.restart_from(&d.start);
             push_candidate(out, pb, c, halves);
             valid(out, &lim, pf, vf, af) && lasts(out, t_i, own)
         };
@@ -291,7 +295,7 @@ fn build_dof<const N: usize>(
                 None => return false,
             }
         };
-        *out = d.start;
+        out.restart_from(&d.start);
         push_transition(out, &tr2);
         valid(out, &lim, None, vf, af) && lasts(out, t_i, own)
     } else {

@@ -41,7 +41,11 @@ pub(crate) fn integrate(p: Real, v: Real, a: Real, j: Real, t: Real) -> (Real, R
 
 /// A DOF's profile: segment `k` starts at time `t[k]` in state `(p[k], v[k], a[k])` and has
 /// jerk `j[k]`; after the last segment the state continues with zero jerk.
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// Only the entries of the `count` segments (and the end state at `count`) are meaningful:
+/// nothing reads the ones beyond, [`Self::restart_from`] leaves them as they were, and
+/// equality compares the used entries only.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Profile {
     pub count: usize,
     pub brake_count: usize,
@@ -50,6 +54,21 @@ pub(crate) struct Profile {
     pub p: [Real; MAX_SEGMENTS + 1],
     pub v: [Real; MAX_SEGMENTS + 1],
     pub a: [Real; MAX_SEGMENTS + 1],
+}
+
+impl PartialEq for Profile {
+    /// Same segments and states (the entries beyond `count` are not part of the profile).
+    fn eq(&self, other: &Self) -> bool {
+        let n = self.count;
+        n == other.count
+            && n <= MAX_SEGMENTS
+            && self.brake_count == other.brake_count
+            && self.t[..=n] == other.t[..=n]
+            && self.j[..n] == other.j[..n]
+            && self.p[..=n] == other.p[..=n]
+            && self.v[..=n] == other.v[..=n]
+            && self.a[..=n] == other.a[..=n]
+    }
 }
 
 impl Default for Profile {
@@ -74,6 +93,21 @@ impl Profile {
         s.v[0] = v;
         s.a[0] = a;
         s
+    }
+
+    /// Makes this profile equal to `start` by copying its used entries only (a build
+    /// restarts from the brake part often: the whole struct is 528 bytes, the brake part at
+    /// most four states). The same result as `*self = *start` under [`PartialEq`].
+    #[inline]
+    pub fn restart_from(&mut self, start: &Profile) {
+        let n = start.count.min(MAX_SEGMENTS);
+        self.count = n;
+        self.brake_count = start.brake_count;
+        self.t[..=n].copy_from_slice(&start.t[..=n]);
+        self.j[..n].copy_from_slice(&start.j[..n]);
+        self.p[..=n].copy_from_slice(&start.p[..=n]);
+        self.v[..=n].copy_from_slice(&start.v[..=n]);
+        self.a[..=n].copy_from_slice(&start.a[..=n]);
     }
 
     /// Appends a segment of jerk `j` and duration `dur` (skipped when `dur <= 0`).
@@ -218,30 +252,35 @@ impl Profile {
     pub fn within_limits(&self, v_min: Real, v_max: Real, a_min: Real, a_max: Real) -> bool {
         let tol_v = velocity_tolerance(v_min, v_max);
         let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
-        for k in self.brake_count..=self.count {
-            let (v, a) = (self.v[k], self.a[k]);
-            if !(v <= v_max + tol_v
-                && v >= v_min - tol_v
-                && a <= a_max + tol_a
-                && a >= a_min - tol_a)
-            {
+        let inside = |v: Real, a: Real| {
+            v <= v_max + tol_v && v >= v_min - tol_v && a <= a_max + tol_a && a >= a_min - tol_a
+        };
+        let (b, n) = (self.brake_count, self.count.min(MAX_SEGMENTS));
+        if b > n {
+            return true;
+        }
+        // Segment `k` of the main part: its start state, jerk and start / end times (slices,
+        // so that the loop needs no bounds checks).
+        let segments = self.v[b..n]
+            .iter()
+            .zip(&self.a[b..n])
+            .zip(&self.j[b..n])
+            .zip(self.t[b..=n].windows(2));
+        for (((&v, &a), &j), t) in segments {
+            if !inside(v, a) {
                 return false;
             }
-            if k < self.count {
-                let j = self.j[k];
-                let dur = self.t[k + 1] - self.t[k];
-                if j != 0.0 {
-                    let r = -a / j;
-                    if r > 0.0 && r < dur {
-                        let vx = v + a * r / 2.0;
-                        if vx > v_max + tol_v || vx < v_min - tol_v {
-                            return false;
-                        }
+            if j != 0.0 {
+                let r = -a / j;
+                if r > 0.0 && r < t[1] - t[0] {
+                    let vx = v + a * r / 2.0;
+                    if vx > v_max + tol_v || vx < v_min - tol_v {
+                        return false;
                     }
                 }
             }
         }
-        true
+        inside(self.v[n], self.a[n])
     }
 }
 
