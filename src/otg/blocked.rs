@@ -89,6 +89,12 @@ pub(crate) struct Gaps {
     d: [Real; MAX_CANDIDATES],
     n: usize,
     state: [Gap; MAX_CANDIDATES],
+    /// Whether `d[..n]` is sorted and free of near-duplicates yet: done on the first question
+    /// about a duration other than the minimal one (a DOF that only ever gets its own
+    /// time-optimal duration never needs it).
+    sorted: bool,
+    /// The smallest candidate duration (`d[0]` once sorted).
+    d_min: Real,
 }
 
 /// Where [`Gaps::witness`] asks step 2 (fractions of the gap, in order).
@@ -102,28 +108,15 @@ impl Gaps {
     /// The gaps of `s1`; with a target at rest (or a snapped, near-degenerate DOF, whose
     /// held profiles end within the tolerances only) every gap is feasible (module doc).
     pub fn new(pb: &PositionProblem, s1: &Step1) -> Self {
-        let mut g = Self::default();
+        let mut g = Self {
+            d_min: Real::INFINITY,
+            ..Self::default()
+        };
         for c in &s1.candidates[..s1.count] {
             g.d[g.n] = c.duration;
             g.n += 1;
+            g.d_min = g.d_min.min(c.duration);
         }
-        // Insertion sort (n ≤ MAX_CANDIDATES), then drop near-duplicates.
-        for i in 1..g.n {
-            let mut k = i;
-            while k > 0 && g.d[k - 1] > g.d[k] {
-                g.d.swap(k - 1, k);
-                k -= 1;
-            }
-        }
-        let mut m = 0;
-        for i in 0..g.n {
-            let x = g.d[i];
-            if m == 0 || x - g.d[m - 1] > SAME * (1.0 + x) {
-                g.d[m] = x;
-                m += 1;
-            }
-        }
-        g.n = m;
         let at_rest = pb.vf == 0.0 && pb.af == 0.0;
         let snapped = s1.count > 0 && s1.candidates[s1.best].family == Family::Snap;
         if at_rest || snapped {
@@ -132,8 +125,59 @@ impl Gaps {
         g
     }
 
-    /// Where duration `t` (without brake) lies.
-    pub fn locate(&self, t: Real) -> Place {
+    /// Sorts the candidate durations (insertion sort, `n ≤ MAX_CANDIDATES`) and drops
+    /// near-duplicates, once.
+    fn sort(&mut self) {
+        if self.sorted {
+            return;
+        }
+        self.sorted = true;
+        for i in 1..self.n {
+            let mut k = i;
+            while k > 0 && self.d[k - 1] > self.d[k] {
+                self.d.swap(k - 1, k);
+                k -= 1;
+            }
+        }
+        let mut m = 0;
+        for i in 0..self.n {
+            let x = self.d[i];
+            if m == 0 || x - self.d[m - 1] > SAME * (1.0 + x) {
+                self.d[m] = x;
+                m += 1;
+            }
+        }
+        self.n = m;
+    }
+
+    /// Where `t` lies if that needs no sorted durations: at or below the minimal one (the
+    /// first step of [`Self::locate`], whose `d[0]` is the minimum).
+    fn locate_at_minimum(&self, t: Real) -> Option<Place> {
+        if self.n == 0 {
+            return None;
+        }
+        if (t - self.d_min).abs() <= SAME * (1.0 + t.abs()) {
+            Some(Place::At(0))
+        } else if t < self.d_min {
+            Some(Place::Below)
+        } else {
+            None
+        }
+    }
+
+    /// Where `t` lies, sorting first if needed.
+    fn place(&mut self, t: Real) -> Place {
+        if let Some(p) = self.locate_at_minimum(t) {
+            return p;
+        }
+        self.sort();
+        self.locate(t)
+    }
+
+    /// Where duration `t` (without brake) lies; needs the sorted durations ([`Self::place`]
+    /// sorts them first).
+    fn locate(&self, t: Real) -> Place {
+        debug_assert!(self.sorted);
         let eps = SAME * (1.0 + t.abs());
         for k in 0..self.n {
             if (t - self.d[k]).abs() <= eps {
@@ -167,7 +211,7 @@ impl Gaps {
     /// Whether duration `t` (without brake) is known to have no profile, evaluating the bound
     /// for its gap if needed. Never for a candidate duration or one above them.
     pub fn blocked(&mut self, pb: &PositionProblem, t: Real) -> bool {
-        match self.locate(t) {
+        match self.place(t) {
             Place::Inside(k) => self.probe(pb, k) == Gap::Blocked,
             Place::Below => true,
             Place::At(_) | Place::Above => false,
@@ -175,8 +219,11 @@ impl Gaps {
     }
 
     /// The end `d[k + 1]` of the gap containing `t` if that gap is already known blocked (no
-    /// evaluation).
+    /// evaluation). Before the durations are sorted no gap has been decided at all.
     pub fn known_blocked_end(&self, t: Real) -> Option<Real> {
+        if !self.sorted {
+            return None;
+        }
         match self.locate(t) {
             Place::Inside(k) if self.state[k] == Gap::Blocked => Some(self.d[k + 1]),
             _ => None,
@@ -187,7 +234,7 @@ impl Gaps {
     /// contradicts what is known (a candidate duration, one above them, or a gap where step 2
     /// already succeeded): the calculator's safety net then searches for a missed root.
     pub fn record(&mut self, t: Real, found: bool) -> bool {
-        match self.locate(t) {
+        match self.place(t) {
             Place::Inside(k) => {
                 if found {
                     self.state[k] = Gap::Feasible;
@@ -220,6 +267,7 @@ impl Gaps {
         k: usize,
         work: &mut CalculationWork,
     ) -> Gap {
+        self.sort();
         if self.state[k] == Gap::Open {
             let (lo, hi) = (self.d[k], self.d[k + 1]);
             let found = WITNESS
@@ -232,7 +280,8 @@ impl Gaps {
 
     /// Number of distinct candidate durations.
     #[cfg(test)]
-    pub fn len(&self) -> usize {
+    pub fn len(&mut self) -> usize {
+        self.sort();
         self.n
     }
 
@@ -244,6 +293,7 @@ impl Gaps {
         pb: &PositionProblem,
         s1: &Step1,
     ) -> ([(Real, Real); MAX_CANDIDATES], usize) {
+        self.sort();
         let mut work = CalculationWork::default();
         let mut out = [(0.0, 0.0); MAX_CANDIDATES];
         let mut m = 0;
