@@ -21,6 +21,15 @@ pub(crate) struct Transition {
     pub displacement: Real,
 }
 
+/// `x` if positive, else `+0`: one `maxsd`, where `f64::max` adds the NaN handling of IEEE
+/// `maxNum` (four more instructions, three times per transition). The same value as
+/// `x.max(0.0)` for every `x` including NaN (both give 0); only a `-0` becomes `+0`, a sign of
+/// zero that no comparison, sum or product of the transition's durations can tell apart.
+#[inline(always)]
+fn non_negative(x: Real) -> Real {
+    if x > 0.0 { x } else { 0.0 }
+}
+
 /// The time-optimal transition `(v0, a0) → (vt, at)` under `a_min < 0 < a_max`, jerk `jm`.
 ///
 /// Requires `a_min ≤ a0, at ≤ a_max` (the brake guarantees it for `a0`).
@@ -49,14 +58,14 @@ pub(crate) fn transition(
     }
     let (t0, t1, t2, peak);
     if ap > lim {
-        t0 = ((lim - b0) * inv_j).max(0.0);
-        t2 = ((lim - bt) * inv_j).max(0.0);
-        t1 = ((dvs - (2.0 * lim * lim - b0 * b0 - bt * bt) * (0.5 * inv_j)) / lim).max(0.0);
+        t0 = non_negative((lim - b0) * inv_j);
+        t2 = non_negative((lim - bt) * inv_j);
+        t1 = non_negative((dvs - (2.0 * lim * lim - b0 * b0 - bt * bt) * (0.5 * inv_j)) / lim);
         peak = lim;
     } else {
-        t0 = ((ap - b0) * inv_j).max(0.0);
+        t0 = non_negative((ap - b0) * inv_j);
         t1 = 0.0;
-        t2 = ((ap - bt) * inv_j).max(0.0);
+        t2 = non_negative((ap - bt) * inv_j);
         peak = ap;
     }
     // Displacement in closed form: a segment of jerk `j` and duration `τ` from velocity `v`
@@ -145,6 +154,81 @@ mod tests {
             plateaus += usize::from(tr.t[1] > 0.0);
         }
         assert!(plateaus > 1000, "{plateaus}");
+    }
+
+    /// `non_negative` against `f64::max`: the same transitions, bit for bit, on random
+    /// problems of every case (clamped durations included), and the same value for NaN.
+    #[test]
+    fn non_negative_is_max_with_zero() {
+        assert_eq!(
+            non_negative(Real::NAN).to_bits(),
+            Real::NAN.max(0.0).to_bits()
+        );
+        for x in [
+            -1.0,
+            -1e-300,
+            0.0,
+            1e-300,
+            2.5,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+        ] {
+            assert_eq!(non_negative(x).to_bits(), x.max(0.0).to_bits(), "{x}");
+        }
+        let reference = |x: Real| x.max(0.0);
+        let mut r = crate::math::SplitMix(17);
+        let mut clamped = 0;
+        for _ in 0..20_000 {
+            let a_max = r.range([0.05, 5.0]);
+            let a_min = -r.range([0.05, 5.0]);
+            let jm = r.range([0.1, 50.0]);
+            let v0 = r.range([-3.0, 3.0]);
+            // Every third target equal to the start: zero and clamped durations.
+            let vt = if r.uniform() < 0.3 {
+                v0
+            } else {
+                r.range([-3.0, 3.0])
+            };
+            let a0 = r.range([a_min, a_max]);
+            let at = if r.uniform() < 0.3 {
+                a0
+            } else {
+                r.range([a_min, a_max])
+            };
+            let tr = transition(v0, a0, vt, at, a_max, a_min, jm);
+            // The same arithmetic with `f64::max`.
+            let inv_j = 1.0 / jm;
+            let up = vt - v0 >= (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
+            let (s, lim) = if up { (1.0, a_max) } else { (-1.0, -a_min) };
+            let (b0, bt, dvs) = (s * a0, s * at, s * (vt - v0));
+            let sq = 0.5 * (b0 * b0 + bt * bt) + jm * dvs;
+            let mut ap = if sq > 0.0 { sq.sqrt() } else { 0.0 };
+            if ap < b0.max(bt) {
+                ap = b0.max(bt);
+            }
+            let t = if ap > lim {
+                [
+                    reference((lim - b0) * inv_j),
+                    reference((dvs - (2.0 * lim * lim - b0 * b0 - bt * bt) * (0.5 * inv_j)) / lim),
+                    reference((lim - bt) * inv_j),
+                ]
+            } else {
+                [
+                    reference((ap - b0) * inv_j),
+                    0.0,
+                    reference((ap - bt) * inv_j),
+                ]
+            };
+            for k in 0..3 {
+                assert_eq!(
+                    tr.t[k].to_bits(),
+                    t[k].to_bits(),
+                    "{v0} {a0} {vt} {at}: {k}"
+                );
+            }
+            clamped += usize::from(tr.t.contains(&0.0));
+        }
+        assert!(clamped > 1000, "{clamped}");
     }
 
     #[test]
