@@ -6,6 +6,10 @@ use crate::Real;
 /// (3 brake + 3 + cruise + 3, with room to spare).
 pub(crate) const MAX_SEGMENTS: usize = 12;
 
+/// Segments of a profile that [`Profile::restart_from`] copies entry by entry (a brake part
+/// has at most three).
+const SHORT: usize = 3;
+
 /// Minimum and maximum position of one DOF along the trajectory.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct PositionExtrema {
@@ -95,19 +99,23 @@ impl Profile {
         s
     }
 
-    /// Makes this profile equal to `start` by copying its used entries only (a build
-    /// restarts from the brake part often: the whole struct is 528 bytes, the brake part at
-    /// most four states). The same result as `*self = *start` under [`PartialEq`].
+    /// Makes this profile equal to `start` under [`PartialEq`] by copying its first entries
+    /// only when it has at most [`SHORT`] segments (a build restarts from the brake part, at
+    /// most three segments, often: the whole struct is 528 bytes). Fixed-size copies, so no
+    /// branch on the length.
     #[inline]
     pub fn restart_from(&mut self, start: &Profile) {
-        let n = start.count.min(MAX_SEGMENTS);
-        self.count = n;
+        if start.count > SHORT {
+            *self = *start;
+            return;
+        }
+        self.count = start.count;
         self.brake_count = start.brake_count;
-        self.t[..=n].copy_from_slice(&start.t[..=n]);
-        self.j[..n].copy_from_slice(&start.j[..n]);
-        self.p[..=n].copy_from_slice(&start.p[..=n]);
-        self.v[..=n].copy_from_slice(&start.v[..=n]);
-        self.a[..=n].copy_from_slice(&start.a[..=n]);
+        self.t[..=SHORT].copy_from_slice(&start.t[..=SHORT]);
+        self.j[..SHORT].copy_from_slice(&start.j[..SHORT]);
+        self.p[..=SHORT].copy_from_slice(&start.p[..=SHORT]);
+        self.v[..=SHORT].copy_from_slice(&start.v[..=SHORT]);
+        self.a[..=SHORT].copy_from_slice(&start.a[..=SHORT]);
     }
 
     /// Appends a segment of jerk `j` and duration `dur` (skipped when `dur <= 0`).
@@ -253,34 +261,34 @@ impl Profile {
         let tol_v = velocity_tolerance(v_min, v_max);
         let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
         let inside = |v: Real, a: Real| {
-            v <= v_max + tol_v && v >= v_min - tol_v && a <= a_max + tol_a && a >= a_min - tol_a
+            (v <= v_max + tol_v)
+                & (v >= v_min - tol_v)
+                & (a <= a_max + tol_a)
+                & (a >= a_min - tol_a)
         };
         let (b, n) = (self.brake_count, self.count.min(MAX_SEGMENTS));
         if b > n {
             return true;
         }
         // Segment `k` of the main part: its start state, jerk and start / end times (slices,
-        // so that the loop needs no bounds checks).
+        // so that the loop needs no bounds checks). Every condition is evaluated and and-ed
+        // without early exit (a rejection is rare; data-dependent exits were ≈ 6 mispredicted
+        // branches per call). A segment without jerk needs no test of its own: `r = −a/j` is
+        // then infinite or NaN, never inside `(0, dur)`.
         let segments = self.v[b..n]
             .iter()
             .zip(&self.a[b..n])
             .zip(&self.j[b..n])
             .zip(self.t[b..=n].windows(2));
+        let mut ok = inside(self.v[n], self.a[n]);
         for (((&v, &a), &j), t) in segments {
-            if !inside(v, a) {
-                return false;
-            }
-            if j != 0.0 {
-                let r = -a / j;
-                if r > 0.0 && r < t[1] - t[0] {
-                    let vx = v + a * r / 2.0;
-                    if vx > v_max + tol_v || vx < v_min - tol_v {
-                        return false;
-                    }
-                }
-            }
+            let r = -a / j;
+            let vx = v + a * r / 2.0;
+            let interior = (r > 0.0) & (r < t[1] - t[0]);
+            let outside = (vx > v_max + tol_v) | (vx < v_min - tol_v);
+            ok &= inside(v, a) & !(interior & outside);
         }
-        inside(self.v[n], self.a[n])
+        ok
     }
 }
 
