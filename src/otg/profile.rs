@@ -6,6 +6,10 @@ use crate::Real;
 /// (3 brake + 3 + cruise + 3, with room to spare).
 pub(crate) const MAX_SEGMENTS: usize = 12;
 
+/// Segments of a profile that [`Profile::restart_from`] copies entry by entry (a brake part
+/// has at most three).
+const SHORT: usize = 3;
+
 /// Minimum and maximum position of one DOF along the trajectory.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct PositionExtrema {
@@ -41,7 +45,11 @@ pub(crate) fn integrate(p: Real, v: Real, a: Real, j: Real, t: Real) -> (Real, R
 
 /// A DOF's profile: segment `k` starts at time `t[k]` in state `(p[k], v[k], a[k])` and has
 /// jerk `j[k]`; after the last segment the state continues with zero jerk.
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// Only the entries of the `count` segments (and the end state at `count`) are meaningful:
+/// nothing reads the ones beyond, [`Self::restart_from`] leaves them as they were, and
+/// equality compares the used entries only.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Profile {
     pub count: usize,
     pub brake_count: usize,
@@ -50,6 +58,21 @@ pub(crate) struct Profile {
     pub p: [Real; MAX_SEGMENTS + 1],
     pub v: [Real; MAX_SEGMENTS + 1],
     pub a: [Real; MAX_SEGMENTS + 1],
+}
+
+impl PartialEq for Profile {
+    /// Same segments and states (the entries beyond `count` are not part of the profile).
+    fn eq(&self, other: &Self) -> bool {
+        let n = self.count;
+        n == other.count
+            && n <= MAX_SEGMENTS
+            && self.brake_count == other.brake_count
+            && self.t[..=n] == other.t[..=n]
+            && self.j[..n] == other.j[..n]
+            && self.p[..=n] == other.p[..=n]
+            && self.v[..=n] == other.v[..=n]
+            && self.a[..=n] == other.a[..=n]
+    }
 }
 
 impl Default for Profile {
@@ -74,6 +97,25 @@ impl Profile {
         s.v[0] = v;
         s.a[0] = a;
         s
+    }
+
+    /// Makes this profile equal to `start` under [`PartialEq`] by copying its first entries
+    /// only when it has at most [`SHORT`] segments (a build restarts from the brake part, at
+    /// most three segments, often: the whole struct is 528 bytes). Fixed-size copies, so no
+    /// branch on the length.
+    #[inline]
+    pub fn restart_from(&mut self, start: &Profile) {
+        if start.count > SHORT {
+            *self = *start;
+            return;
+        }
+        self.count = start.count;
+        self.brake_count = start.brake_count;
+        self.t[..=SHORT].copy_from_slice(&start.t[..=SHORT]);
+        self.j[..SHORT].copy_from_slice(&start.j[..SHORT]);
+        self.p[..=SHORT].copy_from_slice(&start.p[..=SHORT]);
+        self.v[..=SHORT].copy_from_slice(&start.v[..=SHORT]);
+        self.a[..=SHORT].copy_from_slice(&start.a[..=SHORT]);
     }
 
     /// Appends a segment of jerk `j` and duration `dur` (skipped when `dur <= 0`).
@@ -218,30 +260,35 @@ impl Profile {
     pub fn within_limits(&self, v_min: Real, v_max: Real, a_min: Real, a_max: Real) -> bool {
         let tol_v = velocity_tolerance(v_min, v_max);
         let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
-        for k in self.brake_count..=self.count {
-            let (v, a) = (self.v[k], self.a[k]);
-            if !(v <= v_max + tol_v
-                && v >= v_min - tol_v
-                && a <= a_max + tol_a
-                && a >= a_min - tol_a)
-            {
-                return false;
-            }
-            if k < self.count {
-                let j = self.j[k];
-                let dur = self.t[k + 1] - self.t[k];
-                if j != 0.0 {
-                    let r = -a / j;
-                    if r > 0.0 && r < dur {
-                        let vx = v + a * r / 2.0;
-                        if vx > v_max + tol_v || vx < v_min - tol_v {
-                            return false;
-                        }
-                    }
-                }
-            }
+        let inside = |v: Real, a: Real| {
+            (v <= v_max + tol_v)
+                & (v >= v_min - tol_v)
+                & (a <= a_max + tol_a)
+                & (a >= a_min - tol_a)
+        };
+        let (b, n) = (self.brake_count, self.count.min(MAX_SEGMENTS));
+        if b > n {
+            return true;
         }
-        true
+        // Segment `k` of the main part: its start state, jerk and start / end times (slices,
+        // so that the loop needs no bounds checks). Every condition is evaluated and and-ed
+        // without early exit (a rejection is rare; data-dependent exits were ≈ 6 mispredicted
+        // branches per call). A segment without jerk needs no test of its own: `r = −a/j` is
+        // then infinite or NaN, never inside `(0, dur)`.
+        let segments = self.v[b..n]
+            .iter()
+            .zip(&self.a[b..n])
+            .zip(&self.j[b..n])
+            .zip(self.t[b..=n].windows(2));
+        let mut ok = inside(self.v[n], self.a[n]);
+        for (((&v, &a), &j), t) in segments {
+            let r = -a / j;
+            let vx = v + a * r / 2.0;
+            let interior = (r > 0.0) & (r < t[1] - t[0]);
+            let outside = (vx > v_max + tol_v) | (vx < v_min - tol_v);
+            ok &= inside(v, a) & !(interior & outside);
+        }
+        ok
     }
 }
 
