@@ -129,6 +129,18 @@ fn transition_partials(tr: &Transition, v: Real, a: Real) -> (Real, Real) {
 /// needed) none is shorter than the best candidate either when
 /// `(|Δp| − p_tol) / max(|v0|, |vf|)` is at least the best duration.
 pub(super) fn turns_add_nothing(pb: &PositionProblem, s: &Step1) -> bool {
+    let skip = turns_add_nothing_inner(pb, s);
+    #[cfg(test)]
+    tests::count(|w| {
+        w.skip_tests += 1;
+        w.skipped += usize::from(skip);
+    });
+    skip
+}
+
+/// [`turns_add_nothing`] without its test counter.
+#[inline]
+fn turns_add_nothing_inner(pb: &PositionProblem, s: &Step1) -> bool {
     if pb.a0 * pb.af < 0.0 {
         return false;
     }
@@ -378,22 +390,57 @@ impl Mirrored {
         }
     }
 
+    /// `D` (mirrored) with a bound of its rounding where the inner transition clearly goes
+    /// on (the caller has checked its switch margin), from `full`, the time-optimal
+    /// transition `(v0, a0) → (vf, af)` of the whole problem; `None` when `full` turns the
+    /// other way (then the shapes disagree within rounding).
+    ///
+    /// Going on, the inner transition rises from `x` to the peak `√((A0² + Af²)/2 + J·(Vf −
+    /// V0))` (it does not depend on `x`; at least `max(x, Af)`), or to a plateau at `L`, and
+    /// comes down to `Af`: with the first segment it is the one rising transition from `(V0,
+    /// A0)` to `(Vf, Af)`, which is `full` (the rising and the falling shape reach the target
+    /// together only on the switch). So `D` and `T` are `full`'s, for every `x` and every
+    /// plateau time where the transition goes on. Every displacement term of either
+    /// evaluation is at most `T·(|V0| + |Vf| + A·T)` (`A` the largest acceleration), which
+    /// bounds the rounding.
+    #[inline]
+    fn goes_on(&self, full: &Transition) -> Option<(Real, Real)> {
+        if full.j[0] * self.s <= 0.0 {
+            return None;
+        }
+        let t = full.duration;
+        let a = self
+            .a0
+            .abs()
+            .max(self.af.abs())
+            .max(self.big_l)
+            .max(self.big_m);
+        let size = t * (self.v0.abs() + self.vf.abs() + a * t);
+        Some((self.s * full.displacement, 1e-12 * size))
+    }
+
     /// `D` (mirrored) at turning acceleration `x` without plateau from its closed form, with
-    /// a bound of its rounding: `None` where the inner transition goes on or is within rounding
-    /// of the switch (then only [`PositionProblem::head`] tells). Turning without plateau,
+    /// a bound of its rounding: `None` within rounding of the continue / turn switch (then
+    /// only [`PositionProblem::head`] tells). Where the inner transition goes on (the shape
+    /// has the direction of `full`, the time-optimal transition of the whole problem, see
+    /// [`Mirrored::goes_on`]), `D` is `full`'s displacement. Turning without plateau,
     /// `J²·D = J²·(P0 + P1·u)` with `3J²·P0 = A0³ − 3A0²·x − 3J·A0·V0 − Af³ + 3J·Af·Vf +
     /// 6J·V0·x + 3x³` and `2J²·P1 = 2x² − A0² − Af² + 2J·(V0 + Vf)`; with a plateau at `−M`,
     /// `J²·D = C0 + (2J·V0 − A0²)·x + (M² + 2J·V0 − A0²)/(2M)·x² + x³ + x⁴/(2M)` (`C0` below).
     /// Every term is a product of velocities `W` and accelerations `A` of the problem of the
     /// size of `W·A/J`, `A³/J²` or `W²/M` at most, which bounds the rounding.
     #[inline]
-    fn turn_displacement(&self, x: Real) -> Option<(Real, Real)> {
+    fn turn_displacement(&self, x: Real, full: &Transition) -> Option<(Real, Real)> {
         let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
         let inv_j = 1.0 / jm;
         let v1 = v0 + (x * x - a0 * a0) * 0.5 * inv_j;
         let direct = (x + af) * 0.5 * (af - x).abs() * inv_j;
         let margin = vf - v1 - direct;
-        if margin >= -1e-12 * (vf.abs() + v1.abs() + direct.abs()) {
+        let margin_scale = 1e-12 * (vf.abs() + v1.abs() + direct.abs());
+        if margin > margin_scale {
+            return self.goes_on(full);
+        }
+        if margin >= -margin_scale {
             return None;
         }
         let a = a0.abs().max(af.abs()).max(x.abs()).max(m);
@@ -427,6 +474,21 @@ impl Mirrored {
                 * (inv_j2 / 3.0);
             let p1 = (2.0 * x * x - a0 * a0 - af * af + 2.0 * jm * (v0 + vf)) * (0.5 * inv_j2);
             Some((p0 + p1 * u, 1e-12 * size))
+        }
+    }
+
+    /// `D` (mirrored) with a bound of its rounding at the plateau time where the plateau at
+    /// `L` ends at the mirrored velocity `v1`, where the inner transition clearly goes on
+    /// (it extends the plateau; see [`Self::goes_on`]); `None` elsewhere.
+    #[inline]
+    fn plateau_goes_on(&self, v1: Real, full: &Transition) -> Option<(Real, Real)> {
+        let (l, af) = (self.big_l, self.af);
+        let direct = (l + af) * 0.5 * (af - l).abs() / self.jm;
+        let margin = self.vf - v1 - direct;
+        if margin > 1e-12 * (self.vf.abs() + v1.abs() + direct.abs()) {
+            self.goes_on(full)
+        } else {
+            None
         }
     }
 
@@ -485,8 +547,20 @@ impl Mirrored {
                 }
             }
         }
+        // Which turning shapes the range can hold at all: `shape_at` tells them apart by
+        // `x² + c` against `M²`, and `x²` over the range lies between these two (rounding
+        // keeps the order), so a skipped quadratic has no root of its shape here.
+        let (sq_lo, sq_hi) = (x_lo * x_lo, x_hi * x_hi);
+        let min_sq = if x_lo < 0.0 && x_hi > 0.0 {
+            0.0
+        } else {
+            sq_lo.min(sq_hi)
+        };
+        let (turn_possible, plateau_possible) =
+            (min_sq + self.c <= m * m, sq_lo.max(sq_hi) + self.c > m * m);
+        // The plateau onset changes the shape only where both turning shapes occur.
         let onset = m * m - self.c;
-        if onset >= 0.0 {
+        if onset >= 0.0 && turn_possible && plateau_possible {
             let r = onset.sqrt();
             for x in [r, -r] {
                 if self.shape_at(x) != Inner::Continue {
@@ -495,11 +569,15 @@ impl Mirrored {
             }
         }
         let w = a0 * a0 - 2.0 * jm * v0;
-        let (ys, ny) = quadratic_roots(
-            6.0,
-            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
-            2.0 * w * w,
-        );
+        let (ys, ny) = if turn_possible {
+            quadratic_roots(
+                6.0,
+                14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
+                2.0 * w * w,
+            )
+        } else {
+            ([0.0; 2], 0)
+        };
         for &y in &ys[..ny] {
             if y < 0.0 {
                 continue;
@@ -516,7 +594,11 @@ impl Mirrored {
                 }
             }
         }
-        let (xs, nx) = quadratic_roots(2.0, m, 2.0 * jm * v0 - a0 * a0);
+        let (xs, nx) = if plateau_possible {
+            quadratic_roots(2.0, m, 2.0 * jm * v0 - a0 * a0)
+        } else {
+            ([0.0; 2], 0)
+        };
         for &x in &xs[..nx] {
             if x > x_lo && x < x_hi && self.shape_at(x) == Inner::TurnPlateau {
                 push(out, x);
@@ -585,6 +667,8 @@ fn monotone_runs(
         } else if sa * gb < 0.0 {
             let ga = if ga.is_nan() { value(xa).0 } else { ga };
             if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+                #[cfg(test)]
+                tests::count(|w| w.newton += 1);
                 let (x, t, g) = monotone_root(&point, xa, xb, ga, gb);
                 add(x, t, g);
             }
@@ -637,6 +721,11 @@ fn monotone_runs(
 pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: bool, out: &mut F) {
     let l = pb.lim;
     let orig = if tail { pb.reversed() } else { *pb };
+    // The time-optimal transition of the whole problem: the head profile at `a1 = a0`, and
+    // wherever the inner transition goes on (see [`Mirrored::goes_on`]).
+    let mut full_cell: Option<Transition> = None;
+    #[cfg(test)]
+    tests::count(|w| w.calls += 1);
     for s in [1i8, -1] {
         let sf = Real::from(s);
         let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
@@ -649,12 +738,17 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             Family::Head(s)
         };
         let mirrored = Mirrored::new(pb, sf);
+        let full = *full_cell.get_or_insert_with(|| {
+            transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max)
+        });
         // A root `(a1, tp)` with its duration and residual.
         let mut add = |a1: Real, tp: Real, t: Real, g: Real| {
             // Closed-form end test first: `D` is the profile's end position up to rounding
             // far below the tolerance, so a root that misses `Δp` by twice the tolerance (a
             // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
             if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
+                #[cfg(test)]
+                tests::count(|w| w.far_roots += 1);
                 return;
             }
             let c = Candidate {
@@ -663,7 +757,13 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 tc: tp,
                 duration: t,
             };
-            if check(&orig, &c) {
+            let valid = check(&orig, &c);
+            #[cfg(test)]
+            tests::count(|w| {
+                w.checked += 1;
+                w.valid += usize::from(valid);
+            });
+            if valid {
                 out(c);
             }
         };
@@ -681,23 +781,26 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             let (x_lo, x_hi) = (sf * lo, sf * hi);
             let mut pts = [0.0; 10];
             let n = mirrored.turn_points(x_lo, x_hi, &mut pts);
+            #[cfg(test)]
+            tests::count(|w| w.ranges += 1);
             // `(D − Δp, T)` at a run end: the closed form where its sign is clear of its
             // rounding (then `T` is not needed: NaN), else the head profile.
             let value = |x: Real| {
-                if let Some((d, err)) = mirrored.turn_displacement(x) {
+                if let Some((d, err)) = mirrored.turn_displacement(x, &full) {
                     let g = sf * d - pb.dp;
                     if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
                         #[cfg(test)]
-                        tests::count_run_end(true);
+                        tests::count(|w| w.turn_closed += 1);
                         return (g, Real::NAN);
                     }
                 }
                 #[cfg(test)]
-                tests::count_run_end(false);
+                tests::count(|w| w.turn_head += 1);
                 let (d, t, _, _) = pb.head(sf, sf * x, 0.0);
                 (d - pb.dp, t)
             };
-            let (g_lo, t_lo) = value(x_lo);
+            // At `a1 = a0` the head profile is `full` (no first segment): the same numbers.
+            let (g_lo, t_lo) = (full.displacement - pb.dp, full.duration);
             if g_lo == 0.0 {
                 add(sf * x_lo, 0.0, t_lo, g_lo);
             }
@@ -730,6 +833,16 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 (d - pb.dp, t, slope, noise)
             };
             let value = |tp: Real| {
+                if let Some((d, err)) = mirrored.plateau_goes_on(sf * (v_tau + lim_a * tp), &full) {
+                    let g = sf * d - pb.dp;
+                    if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
+                        #[cfg(test)]
+                        tests::count(|w| w.plateau_closed += 1);
+                        return (g, Real::NAN);
+                    }
+                }
+                #[cfg(test)]
+                tests::count(|w| w.plateau_head += 1);
                 let (d, t, _, _) = pb.head(sf, lim_a, tp);
                 (d - pb.dp, t)
             };
@@ -738,6 +851,8 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             // Monotone pieces of D(tp), see [`plateau_splits`].
             let mut sp = [0.0; 7];
             let ns = plateau_splits(pb, sf, tp_end, &mut sp);
+            #[cfg(test)]
+            tests::count(|w| w.ranges += 1);
             monotone_runs(
                 (0.0, tp_end),
                 &sp[..ns],
@@ -840,16 +955,45 @@ mod tests {
     use super::super::step1::step1;
     use super::*;
 
-    thread_local! {
-        /// Run ends of the turning range evaluated `(by the closed form, by the head profile)`.
-        static RUN_ENDS: core::cell::Cell<(usize, usize)> = const { core::cell::Cell::new((0, 0)) };
+    /// What `turn_candidates` did (this thread), for the tests that count it.
+    #[derive(Clone, Copy, Debug, Default)]
+    pub(super) struct TurnWork {
+        /// Run ends of the turning range evaluated by the closed form.
+        pub turn_closed: usize,
+        /// Run ends of the turning range evaluated by the head profile (fallback).
+        pub turn_head: usize,
+        /// Run ends of the plateau range evaluated by the closed form (the transition goes on).
+        pub plateau_closed: usize,
+        /// Run ends of the plateau range evaluated by the head profile.
+        pub plateau_head: usize,
+        /// Roots dropped before `check`: residual at least twice the tolerance (a jump of `D`).
+        pub far_roots: usize,
+        /// Roots passed to `check`.
+        pub checked: usize,
+        /// Roots `check` accepted.
+        pub valid: usize,
+        /// Calls of `turns_add_nothing`.
+        pub skip_tests: usize,
+        /// Calls of `turns_add_nothing` that skipped the families.
+        pub skipped: usize,
+        /// Calls of `turn_candidates`.
+        pub calls: usize,
+        /// Parameter ranges searched (turning and plateau ranges).
+        pub ranges: usize,
+        /// Bracketed Newton runs (sign changes).
+        pub newton: usize,
     }
 
-    /// Counts one run-end evaluation of the turning range (this thread).
-    pub(super) fn count_run_end(closed: bool) {
-        RUN_ENDS.with(|c| {
-            let (a, b) = c.get();
-            c.set(if closed { (a + 1, b) } else { (a, b + 1) });
+    thread_local! {
+        static WORK: core::cell::Cell<TurnWork> = core::cell::Cell::new(TurnWork::default());
+    }
+
+    /// Updates this thread's counts.
+    pub(super) fn count(f: impl FnOnce(&mut TurnWork)) {
+        WORK.with(|c| {
+            let mut w = c.get();
+            f(&mut w);
+            c.set(w);
         });
     }
 
@@ -858,34 +1002,91 @@ mod tests {
         let ((lo, hi), _) = turn_ranges(pb, sg)?;
         ((hi - lo) * sg > 0.0).then_some((lo, hi))
     }
+    /// A problem drawn like the `wide` family of `tests/otg_families.rs` (state and target
+    /// velocity / acceleration each present with its probability there, a valid target) or,
+    /// with `near_degenerate`, like that family (everything but the limits at most `1e-6`,
+    /// exactly zero often; `af = 0`).
+    fn family_like(r: &mut crate::math::SplitMix, near_degenerate: bool) -> PositionProblem {
+        let mut pb = PositionProblem::random(r);
+        let l = pb.lim;
+        let mut tiny = |r: &mut crate::math::SplitMix, p0: Real| {
+            if r.uniform() < p0 {
+                return 0.0;
+            }
+            let m = (10.0 as Real).powf(r.range([-17.0, -6.0]));
+            if r.uniform() < 0.5 { m } else { -m }
+        };
+        if near_degenerate {
+            pb.dp = if r.uniform() < 0.1 { 0.0 } else { tiny(r, 0.0) };
+            pb.v0 = tiny(r, 0.4);
+            pb.a0 = tiny(r, 0.4);
+            pb.vf = if r.uniform() < 0.2 { tiny(r, 0.5) } else { 0.0 };
+            pb.af = 0.0;
+            return pb;
+        }
+        let pick = |r: &mut crate::math::SplitMix, p: Real, lo: Real, hi: Real, k: Real| {
+            if r.uniform() < p {
+                k * r.range([lo, hi])
+            } else {
+                0.0
+            }
+        };
+        pb.v0 = pick(r, 0.6, l.v_min, l.v_max, 0.95);
+        pb.a0 = pick(r, 0.5, l.a_min, l.a_max, 0.95);
+        pb.dp = r.range([-4.0 * l.v_max, 4.0 * l.v_max]);
+        pb.vf = pick(r, 0.4, l.v_min, l.v_max, 0.9);
+        pb.af = pick(r, 0.3, l.a_min, l.a_max, 0.9);
+        // rsruckig's validity rule: the velocity stays inside once `af` is brought to zero.
+        let v_end = pb.vf + pb.af * pb.af.abs() / (2.0 * l.j_max);
+        if v_end > l.v_max || v_end < l.v_min {
+            pb.af = 0.0;
+        }
+        pb
+    }
+
     #[test]
     fn closed_form_run_ends_mostly_need_no_head_profile() {
-        // How often a run end of the turning range needs the head profile because the closed
-        // form is not trusted (the inner transition goes on, is within rounding of the
-        // switch, or D − Δp is within the closed form's rounding bound): random problems,
-        // a third of them near rest at the target (v, a, Δp scaled by 1e-6).
+        // How often a run end needs the head profile because the closed form is not trusted
+        // (within rounding of the continue / turn switch, or D − Δp within the closed form's
+        // rounding bound; on the plateau range only the shape that goes on has a closed form
+        // here), and what happens to the roots: random problems (a third of them near rest
+        // at the target: v, a, Δp scaled by 1e-6) and problems drawn like the `wide` and
+        // `near_degenerate` families. `OTG_SERVO_TURN_CASES` problems of each kind.
+        let cases: usize = std::env::var("OTG_SERVO_TURN_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(20_000);
         let mut r = crate::math::SplitMix(59);
-        RUN_ENDS.with(|c| c.set((0, 0)));
-        for i in 0..20_000 {
-            let mut pb = PositionProblem::random(&mut r);
-            pb.dp *= 0.3;
-            if i % 3 == 0 {
-                for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
-                    *x *= 1e-6;
-                }
+        for kind in ["random", "wide", "near_degenerate"] {
+            WORK.with(|c| c.set(TurnWork::default()));
+            for i in 0..cases {
+                let pb = match kind {
+                    "random" => {
+                        let mut pb = PositionProblem::random(&mut r);
+                        pb.dp *= 0.3;
+                        if i % 3 == 0 {
+                            for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
+                                *x *= 1e-6;
+                            }
+                        }
+                        pb
+                    }
+                    "wide" => family_like(&mut r, false),
+                    _ => family_like(&mut r, true),
+                };
+                let _ = step1(&pb);
             }
-            let _ = step1(&pb);
+            let w = WORK.with(|c| c.get());
+            eprintln!("{kind}: {w:?}");
+            // Measured (20 000 each): random 37 909 turning-range run ends by the closed form,
+            // 229 by the head profile (before the closed form of the shape that goes on:
+            // 45 032 and 26 226, 37 %).
+            let ends = w.turn_closed + w.turn_head;
+            assert!(w.turn_head * 20 <= ends, "{kind}: {w:?}");
+            if kind != "near_degenerate" {
+                assert!(ends > cases / 4 && w.valid > 0, "{kind}: {w:?}");
+            }
         }
-        let (closed, head) = RUN_ENDS.with(|c| c.get());
-        eprintln!(
-            "turning-range run ends: {closed} by the closed form, {head} by the head profile"
-        );
-        // Measured: 45 032 by the closed form, 26 226 (37 %) by the head profile (the shape
-        // where the inner transition goes on has no closed form here yet).
-        assert!(
-            closed > 10_000 && head * 2 < closed + head,
-            "{closed} {head}"
-        );
     }
 
     /// For the head family of the problem and of its reverse (the tail family): the sign
@@ -1145,38 +1346,74 @@ mod tests {
 
     #[test]
     fn closed_form_turn_displacement_matches_the_head_profile() {
-        // The closed-form D of `Mirrored::turn_displacement` against `PositionProblem::head`
-        // (integrated segments), within its stated rounding bound, on random turning ranges.
+        // The closed-form D of `Mirrored::turn_displacement` (and, on the plateau range, of
+        // `Mirrored::plateau_goes_on`) against `PositionProblem::head` (integrated segments),
+        // within its stated rounding bound, on random turning ranges: every shape of the
+        // inner transition (going on: `D` is that of the whole problem's transition).
         let mut r = crate::math::SplitMix(53);
-        let (mut turn, mut plateau) = (0, 0);
+        let (mut turn, mut plateau, mut goes_on, mut plateau_goes_on) = (0, 0, 0, 0);
         for _ in 0..4000 {
             let pb = PositionProblem::random(&mut r);
+            let l = pb.lim;
+            let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
             for sg in [1.0, -1.0] {
-                let Some((lo, hi)) = turning_range(&pb, sg) else {
+                let Some(((lo, hi), tp_end)) = turn_ranges(&pb, sg) else {
                     continue;
                 };
                 let m = Mirrored::new(&pb, sg);
                 for f in [0.0, 0.11, 0.37, 0.5, 0.83, 1.0] {
                     let a1 = lo + f * (hi - lo);
-                    let Some((d, err)) = m.turn_displacement(sg * a1) else {
+                    if (hi - lo) * sg <= 0.0 {
+                        break;
+                    }
+                    let Some((d, err)) = m.turn_displacement(sg * a1, &full) else {
                         continue;
                     };
-                    let (dh, _, _, tr) = pb.head(sg, a1, 0.0);
+                    let (dh, t, _, tr) = pb.head(sg, a1, 0.0);
                     assert!(
                         (sg * d - dh).abs() <= err,
                         "{pb:?} s {sg} a1 {a1}: closed form {} vs {dh} (bound {err})",
                         sg * d
                     );
-                    assert!(err <= 1e-9 * (1.0 + dh.abs()) + 1e-9, "{err} {dh}");
-                    if tr.t[1] > 0.0 {
-                        plateau += 1;
+                    if Inner::of(&tr, sg) == Inner::Continue {
+                        assert!(err <= 1e-12 * t * (6.0 + 6.0 * t), "{err} {t}");
+                        goes_on += 1;
                     } else {
-                        turn += 1;
+                        assert!(err <= 1e-9 * (1.0 + dh.abs()) + 1e-9, "{err} {dh}");
+                        if tr.t[1] > 0.0 {
+                            plateau += 1;
+                        } else {
+                            turn += 1;
+                        }
+                    }
+                }
+                if tp_end <= 0.0 {
+                    continue;
+                }
+                let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
+                let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
+                let (_, v_tau, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
+                for f in [0.0, 0.23, 0.5, 0.77, 1.0] {
+                    let tp = f * tp_end;
+                    let (dh, _, _, tr) = pb.head(sg, lim_a, tp);
+                    let closed = m.plateau_goes_on(sg * (v_tau + lim_a * tp), &full);
+                    let on = Inner::of(&tr, sg) == Inner::Continue;
+                    if let Some((d, err)) = closed {
+                        assert!(on, "{pb:?} s {sg} tp {tp}: goes on, but {tr:?}");
+                        assert!(
+                            (sg * d - dh).abs() <= err,
+                            "{pb:?} s {sg} tp {tp}: closed form {} vs {dh} (bound {err})",
+                            sg * d
+                        );
+                        plateau_goes_on += 1;
                     }
                 }
             }
         }
-        assert!(turn > 2000 && plateau > 200, "{turn} {plateau}");
+        assert!(
+            turn > 2000 && plateau > 200 && goes_on > 1000 && plateau_goes_on > 200,
+            "{turn} {plateau} {goes_on} {plateau_goes_on}"
+        );
     }
 
     #[test]
