@@ -431,7 +431,7 @@ impl Mirrored {
     /// size of `W·A/J`, `A³/J²` or `W²/M` at most, which bounds the rounding.
     #[inline]
     fn turn_displacement(&self, x: Real, full: &Transition) -> Option<(Real, Real)> {
-        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let (a0, af, v0, vf, jm) = (self.a0, self.af, self.v0, self.vf, self.jm);
         let inv_j = 1.0 / jm;
         let v1 = v0 + (x * x - a0 * a0) * 0.5 * inv_j;
         let direct = (x + af) * 0.5 * (af - x).abs() * inv_j;
@@ -443,6 +443,16 @@ impl Mirrored {
         if margin >= -margin_scale {
             return None;
         }
+        Some(self.turning_formula(x))
+    }
+
+    /// The closed form of `D` (mirrored) of the turning shapes at `x` (see
+    /// [`Self::turn_displacement`], which checks that the inner transition turns), with its
+    /// rounding bound: with a plateau at `−M` where `x² + c > M²`, without one otherwise.
+    #[inline]
+    fn turning_formula(&self, x: Real) -> (Real, Real) {
+        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let inv_j = 1.0 / jm;
         let a = a0.abs().max(af.abs()).max(x.abs()).max(m);
         let w = v0.abs().max(vf.abs()).max(a * a * inv_j);
         let size = w * a * inv_j + a * a * a * inv_j * inv_j;
@@ -464,7 +474,7 @@ impl Mirrored {
                 / (24.0 * m);
             let w0 = 2.0 * jm * v0 - a02;
             let poly = c0 + x * (w0 + x * ((m * m + w0) / (2.0 * m) + x * (1.0 + x / (2.0 * m))));
-            Some((poly * inv_j2, 1e-12 * (size + w * w / m)))
+            (poly * inv_j2, 1e-12 * (size + w * w / m))
         } else {
             let u = u2.max(0.0).sqrt();
             let p0 = (a0 * a0 * a0 - 3.0 * a0 * a0 * x - 3.0 * jm * a0 * v0 - af * af * af
@@ -473,8 +483,54 @@ impl Mirrored {
                 + 3.0 * x * x * x)
                 * (inv_j2 / 3.0);
             let p1 = (2.0 * x * x - a0 * a0 - af * af + 2.0 * jm * (v0 + vf)) * (0.5 * inv_j2);
-            Some((p0 + p1 * u, 1e-12 * size))
+            (p0 + p1 * u, 1e-12 * size)
         }
+    }
+
+    /// Whether `g = D − Δp` (original coordinates, `dp` = Δp) provably has no point within
+    /// the residual bound `far` (twice the position tolerance) on `[xa, xb]`, a piece of unknown
+    /// direction such as the cell around the continue / turn switch: then a bracketed search
+    /// there could only end on a jump of `D` with a residual of at least `far`, which
+    /// `turn_candidates` drops, and it is skipped.
+    ///
+    /// Shown when every point of the piece either goes on (`D` is `full`'s, see
+    /// [`Self::goes_on`]) or turns without plateau, and both values stay at least `far` plus
+    /// their rounding from `Δp`: `full`'s (it turns the way of `s`), and the turning closed
+    /// form `P0 + P1·u` on the whole piece: `u² = x² + c > 0` and `x² + c ≤ M²` at both ends
+    /// (the piece does not contain `x = 0`, so `x²` is monotone on it), no root of the
+    /// squared stationary-point equation of [`Self::turn_points`] in it (so the closed form
+    /// is monotone there), and its values at both ends on the same side of `Δp`.
+    fn cell_has_no_root(&self, xa: Real, xb: Real, full: &Transition, dp: Real, far: Real) -> bool {
+        let Some((d_on, err_on)) = self.goes_on(full) else {
+            return false;
+        };
+        if (self.s * d_on - dp).abs() < far + err_on || (xa <= 0.0 && xb >= 0.0) {
+            return false;
+        }
+        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let (ua, ub) = (xa * xa + self.c, xb * xb + self.c);
+        if ua.min(ub) <= 0.0 || ua.max(ub) > m * m {
+            return false;
+        }
+        let w = a0 * a0 - 2.0 * jm * v0;
+        let (ys, ny) = quadratic_roots(
+            6.0,
+            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
+            2.0 * w * w,
+        );
+        let (sq_lo, sq_hi) = ((xa * xa).min(xb * xb), (xa * xa).max(xb * xb));
+        // Far wider than the rounding of the roots (`√ε` relative near a double root).
+        let near = 1e-6 * sq_hi + Real::MIN_POSITIVE;
+        if ys[..ny]
+            .iter()
+            .any(|&y| y >= sq_lo - near && y <= sq_hi + near)
+        {
+            return false;
+        }
+        let (da, ea) = self.turning_formula(xa);
+        let (db, eb) = self.turning_formula(xb);
+        let (ga, gb) = (self.s * da - dp, self.s * db - dp);
+        ga.abs() >= far + ea && gb.abs() >= far + eb && (ga < 0.0) == (gb < 0.0)
     }
 
     /// `D` (mirrored) with a bound of its rounding at the plateau time where the plateau at
@@ -490,6 +546,75 @@ impl Mirrored {
         } else {
             None
         }
+    }
+
+    /// `D` (mirrored) at plateau time `tp` of the turning shape without plateau at `−M`, with
+    /// a bound of its rounding, whatever shape the transition takes there (the formula
+    /// continued): the plateau at `L` starts at `(p_tau, v_tau)` (mirrored) and ends at `v1 =
+    /// v_tau + L·tp`; the transition turns down to `−u`, `u² = (L² + Af²)/2 + J·(v1 − Vf)`, in
+    /// `t0 = (L + u)/J` and comes up to `Af` in `t2 = (u + Af)/J`; a segment of jerk `j` and
+    /// duration `τ` from velocity `v` to `v'` moves `τ·(v + v')/2 − j·τ³/12`.
+    #[inline]
+    fn plateau_turn_formula(&self, (p_tau, v_tau): (Real, Real), tp: Real) -> (Real, Real) {
+        let (l, af, jm, vf) = (self.big_l, self.af, self.jm, self.vf);
+        let v1 = v_tau + l * tp;
+        let p1 = p_tau + tp * (v_tau + 0.5 * l * tp);
+        let u = (0.5 * (l * l + af * af) + jm * (v1 - vf)).max(0.0).sqrt();
+        let (t0, t2) = ((l + u) / jm, (u + af) / jm);
+        let vm = v1 + l * t0 - 0.5 * jm * t0 * t0;
+        let x = 0.5 * (t0 * (v1 + vm) + t2 * (vm + vf)) + jm * (t0 * t0 * t0 - t2 * t2 * t2) / 12.0;
+        let a = l.max(self.big_m).max(af.abs()).max(self.a0.abs());
+        let t = tp + t0 + t2.abs();
+        let size = t * (v_tau.abs() + v1.abs() + vm.abs() + vf.abs() + a * t) + p_tau.abs();
+        (p1 + x, 1e-11 * size)
+    }
+
+    /// [`Self::cell_has_no_root`] for a piece `[ta, tb]` of the plateau range (the plateau at
+    /// `L` from `(p_tau, v_tau)`, mirrored): every point of it goes on (`D` is `full`'s) or
+    /// turns without plateau (`D` from [`Self::plateau_turn_formula`]), and both stay at least
+    /// `far` plus their rounding from `Δp`: `0 < u² ≤ M²` at both ends (`u²` rises with `tp`),
+    /// no root of the slope's cubic in `u` (see [`plateau_splits`]) between them, and the
+    /// formula's values at both ends on the same side of `Δp`.
+    fn plateau_cell_has_no_root(
+        &self,
+        start: (Real, Real),
+        (ta, tb): (Real, Real),
+        full: &Transition,
+        dp: Real,
+        far: Real,
+    ) -> bool {
+        let Some((d_on, err_on)) = self.goes_on(full) else {
+            return false;
+        };
+        if (self.s * d_on - dp).abs() < far + err_on {
+            return false;
+        }
+        let (l, af, jm, vf, m) = (self.big_l, self.af, self.jm, self.vf, self.big_m);
+        let u2 = |tp: Real| 0.5 * (l * l + af * af) + jm * (start.1 + l * tp - vf);
+        let (ua, ub) = (u2(ta), u2(tb));
+        if ua <= 0.0 || ub > m * m || ua > ub {
+            return false;
+        }
+        let c = [
+            l * (jm * vf - 0.5 * af * af),
+            jm * vf + 0.5 * (l * l - af * af),
+            1.5 * l,
+            1.0,
+        ];
+        let mut r = [0.0; 3];
+        if cubic_roots_in(
+            &c,
+            ua.sqrt() * (1.0 - 1e-6),
+            ub.sqrt() * (1.0 + 1e-6),
+            &mut r,
+        ) > 0
+        {
+            return false;
+        }
+        let (da, ea) = self.plateau_turn_formula(start, ta);
+        let (db, eb) = self.plateau_turn_formula(start, tb);
+        let (ga, gb) = (self.s * da - dp, self.s * db - dp);
+        ga.abs() >= far + ea && gb.abs() >= far + eb && (ga < 0.0) == (gb < 0.0)
     }
 
     /// `dD_m/dtp` on the plateau at `L` for the shape `shape`, where the plateau ends at the
@@ -640,8 +765,9 @@ fn sign_of(x: Real) -> Real {
 /// ends of the runs are evaluated (`value`: `(g, T)`). A run on which `g` moves away from zero
 /// (or stays) holds no root and keeps the sign, so its right end is evaluated only when a
 /// later run needs it for a bracket. Each run with a sign change holds exactly one root, found
-/// by [`monotone_root`] (`point`: `g` with its slope). The left end's root (`g_lo = 0`) is the
-/// caller's.
+/// by [`monotone_root`] (`point`: `g` with its slope), unless the piece is of unknown
+/// direction and `no_root(xa, xb)` shows that it holds no root (a jump of `D`). The left end's
+/// root (`g_lo = 0`) is the caller's.
 #[allow(clippy::too_many_arguments)]
 fn monotone_runs(
     (x_lo, x_hi): (Real, Real),
@@ -651,6 +777,7 @@ fn monotone_runs(
     direction: impl Fn(Real, Real) -> Real,
     value: impl Fn(Real) -> (Real, Real),
     point: impl Fn(Real) -> Point,
+    no_root: impl Fn(Real, Real) -> bool,
     mut add: impl FnMut(Real, Real, Real),
 ) -> Real {
     // The left end of the next run: `(x, g or NaN when not evaluated, sign of g)`.
@@ -666,7 +793,7 @@ fn monotone_runs(
             add(xb, tb, gb);
         } else if sa * gb < 0.0 {
             let ga = if ga.is_nan() { value(xa).0 } else { ga };
-            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) && !(dir == 0.0 && no_root(xa, xb)) {
                 #[cfg(test)]
                 tests::count(|w| w.newton += 1);
                 let (x, t, g) = monotone_root(&point, xa, xb, ga, gb);
@@ -748,7 +875,10 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
             if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
                 #[cfg(test)]
-                tests::count(|w| w.far_roots += 1);
+                tests::count(|w| {
+                    w.far_roots += 1;
+                    w.far_plateau += usize::from(tp != 0.0);
+                });
                 return;
             }
             let c = Candidate {
@@ -812,12 +942,18 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 |xa, xb| mirrored.direction(xa, xb),
                 value,
                 at_turn,
+                |xa, xb| {
+                    let skip = mirrored.cell_has_no_root(xa, xb, &full, pb.dp, 2.0 * pb.p_tol);
+                    #[cfg(test)]
+                    tests::count(|w| w.cells_skipped += usize::from(skip));
+                    skip
+                },
                 |x, t, g| add(sf * x, 0.0, t, g),
             ));
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
         if tp_end > 0.0 {
-            let (_, v_tau, _) = integrate(
+            let (p_tau, v_tau, _) = integrate(
                 0.0,
                 pb.v0,
                 pb.a0,
@@ -861,6 +997,15 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 |ta, tb| mirrored.plateau_direction(sf * v_tau, ta, tb),
                 value,
                 at_plateau,
+                |ta, tb| {
+                    let start = (sf * p_tau, sf * v_tau);
+                    let far = 2.0 * pb.p_tol;
+                    let skip =
+                        mirrored.plateau_cell_has_no_root(start, (ta, tb), &full, pb.dp, far);
+                    #[cfg(test)]
+                    tests::count(|w| w.cells_skipped += usize::from(skip));
+                    skip
+                },
                 |tp, t, g| add(lim_a, tp, t, g),
             );
         }
@@ -982,6 +1127,10 @@ mod tests {
         pub ranges: usize,
         /// Bracketed Newton runs (sign changes).
         pub newton: usize,
+        /// Sign changes without a root (`Mirrored::cell_has_no_root`): no Newton run.
+        pub cells_skipped: usize,
+        /// Of `far_roots`, those of the plateau range.
+        pub far_plateau: usize,
     }
 
     thread_local! {
@@ -1009,7 +1158,7 @@ mod tests {
     fn family_like(r: &mut crate::math::SplitMix, near_degenerate: bool) -> PositionProblem {
         let mut pb = PositionProblem::random(r);
         let l = pb.lim;
-        let mut tiny = |r: &mut crate::math::SplitMix, p0: Real| {
+        let tiny = |r: &mut crate::math::SplitMix, p0: Real| {
             if r.uniform() < p0 {
                 return 0.0;
             }
@@ -1414,6 +1563,144 @@ mod tests {
             turn > 2000 && plateau > 200 && goes_on > 1000 && plateau_goes_on > 200,
             "{turn} {plateau} {goes_on} {plateau_goes_on}"
         );
+    }
+
+    #[test]
+    fn cells_without_a_root_hold_no_candidate() {
+        // Wherever `Mirrored::cell_has_no_root` skips a sign change on a piece of unknown
+        // direction (the cell around the continue / turn switch), the head profile on a dense
+        // grid of the piece stays at least twice the tolerance from Δp, and the bracketed
+        // search that ran there before ends on a residual `turn_candidates` drops.
+        let mut r = crate::math::SplitMix(61);
+        let (mut signs, mut skipped) = (0, 0);
+        let (mut plateau_signs, mut plateau_skipped) = (0, 0);
+        for i in 0..20_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            pb.dp *= 0.3;
+            if i % 2 == 0 {
+                pb.af = pb.af.abs().copysign(pb.a0);
+            }
+            let l = pb.lim;
+            let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
+            let far = 2.0 * pb.p_tol;
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                let m = Mirrored::new(&pb, sg);
+                let (x_lo, x_hi) = (sg * lo, sg * hi);
+                let mut pts = [0.0; 10];
+                let n = if x_hi > x_lo {
+                    m.turn_points(x_lo, x_hi, &mut pts)
+                } else {
+                    0
+                };
+                let g = |x: Real| pb.head(sg, sg * x, 0.0).0 - pb.dp;
+                let mut xa = x_lo;
+                for k in 0..=n {
+                    if x_hi <= x_lo {
+                        break;
+                    }
+                    let xb = if k == n { x_hi } else { pts[k] };
+                    let (a, b) = (xa, xb);
+                    xa = xb;
+                    let (ga, gb) = (g(a), g(b));
+                    if m.direction(a, b) != 0.0 || ga == 0.0 || (ga < 0.0) == (gb < 0.0) {
+                        continue;
+                    }
+                    signs += 1;
+                    if !m.cell_has_no_root(a, b, &full, pb.dp, far) {
+                        continue;
+                    }
+                    skipped += 1;
+                    for i in 0..=400 {
+                        let x = a + (b - a) * (i as Real) / 400.0;
+                        assert!(
+                            g(x).abs() >= far,
+                            "{pb:?} s {sg} on [{a}, {b}]: g({x}) = {}",
+                            g(x)
+                        );
+                    }
+                    let at = |x: Real| -> Point {
+                        let (d, t, _, tr) = pb.head(sg, sg * x, 0.0);
+                        let noise = Real::EPSILON
+                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                        (
+                            d - pb.dp,
+                            t,
+                            sg * m.turn_slope(Inner::of(&tr, sg), x),
+                            noise,
+                        )
+                    };
+                    let (x, _, gx) = monotone_root(at, a, b, ga, gb);
+                    assert!(
+                        gx.abs() >= far,
+                        "{pb:?} s {sg}: root {x} with residual {gx}"
+                    );
+                }
+                // The plateau range, split by `plateau_splits`.
+                let ((_, _), tp_end) = turn_ranges(&pb, sg).expect("turning range");
+                if tp_end <= 0.0 {
+                    continue;
+                }
+                let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
+                let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
+                let (p_tau, v_tau, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
+                let start = (sg * p_tau, sg * v_tau);
+                let mut sp = [0.0; 7];
+                let ns = plateau_splits(&pb, sg, tp_end, &mut sp);
+                let g = |tp: Real| pb.head(sg, lim_a, tp).0 - pb.dp;
+                let mut ta = 0.0;
+                for k in 0..=ns {
+                    let tb = if k == ns { tp_end } else { sp[k] };
+                    let (a, b) = (ta, tb);
+                    ta = tb;
+                    let (ga, gb) = (g(a), g(b));
+                    if m.plateau_direction(start.1, a, b) != 0.0
+                        || ga == 0.0
+                        || (ga < 0.0) == (gb < 0.0)
+                    {
+                        continue;
+                    }
+                    plateau_signs += 1;
+                    if !m.plateau_cell_has_no_root(start, (a, b), &full, pb.dp, far) {
+                        continue;
+                    }
+                    plateau_skipped += 1;
+                    for i in 0..=400 {
+                        let tp = a + (b - a) * (i as Real) / 400.0;
+                        assert!(
+                            g(tp).abs() >= far,
+                            "{pb:?} s {sg} on [{a}, {b}]: g({tp}) = {}",
+                            g(tp)
+                        );
+                    }
+                    let at = |tp: Real| -> Point {
+                        let (d, t, _, tr) = pb.head(sg, lim_a, tp);
+                        let v1 = sg * (v_tau + lim_a * tp);
+                        let noise = Real::EPSILON
+                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                        (
+                            d - pb.dp,
+                            t,
+                            sg * m.plateau_slope(Inner::of(&tr, sg), v1),
+                            noise,
+                        )
+                    };
+                    let (tp, _, gt) = monotone_root(at, a, b, ga, gb);
+                    assert!(
+                        gt.abs() >= far,
+                        "{pb:?} s {sg}: root tp {tp} with residual {gt}"
+                    );
+                }
+            }
+        }
+        eprintln!("plateau range: {plateau_signs} such sign changes, {plateau_skipped} skipped");
+        assert!(plateau_skipped > 50, "{plateau_signs} {plateau_skipped}");
+        eprintln!("{signs} sign changes on pieces of unknown direction, {skipped} skipped");
+        // Measured: 280 sign changes, 124 skipped (the rest: within the bounds, or a
+        // stationary point or the plateau onset near the cell).
+        assert!(skipped > 50, "{signs} {skipped}");
     }
 
     #[test]
