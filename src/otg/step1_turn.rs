@@ -6,7 +6,11 @@
 //! Mirrored so that the first segment rises (`x = s·a1`, see `Mirrored`), the displacement
 //! `D(x)` of the head profile without plateau is smooth between changes of the inner
 //! transition's shape, and on each shape it has a closed form:
-//! - the transition *goes on* upward: the profile is that of a later `x`, `D` is constant;
+//! - the transition *goes on* upward: the profile is that of a later `x`, `D` is constant:
+//!   with the first segment the inner transition is the one rising transition from `(V0, A0)`
+//!   to `(Vf, Af)`, so `D` and `T` are those of the whole problem's time-optimal transition
+//!   (when it rises; the same on the plateau range), which is also the head profile at
+//!   `a1 = a0` (no first segment);
 //! - it *turns* to a peak `−u`, `u = √(x² + c)`: `D = P0(x) + P1(x)·u` with cubic `P0` and
 //!   quadratic `P1`, so `D' = N0/u + N1`; the zeros of `D'` are roots of
 //!   `N0² − N1²·u² = −c/(2J⁴)·q(x²)` with `q` quadratic (the factor `c` divides out);
@@ -29,6 +33,25 @@
 //! relative width `2e-9` around it (where `D` may jump) is searched as one piece; and where the
 //! switch condition holds identically (`c = 0` with `x < Af`, the transition exactly at the
 //! boundary between going on and turning) the shape is decided by rounding point by point.
+//! A sign change across such a cell is searched (bisection down to the jump, about 25 head
+//! profiles) unless the closed forms show that no point of the cell comes within twice the
+//! tolerance of `Δp` (`Mirrored::cell_has_no_root`, `Mirrored::plateau_cell_has_no_root`):
+//! then the search could only end on the jump, with a residual `turn_candidates` drops.
+//!
+//! ## How often each path runs
+//! Counted by `closed_form_run_ends_mostly_need_no_head_profile` on 20 000 problems of each
+//! kind (`random`: `PositionProblem::random`; `wide` and `near_degenerate`: drawn like those
+//! families of `tests/otg_families.rs`): turning-range run ends by the closed form / by the
+//! head profile 37 909 / 229 (random), 7 720 / 42 (wide), 212 / 0 (near-degenerate); before the
+//! closed form of the shape that goes on, 37 % of them needed the head profile. Plateau-range
+//! run ends have a closed form only where the transition goes on (728 of 18 017, random).
+//! Roots passed to `check`: 9 553, of which 9 151 valid (random); 1 061 and 978 (wide); roots
+//! dropped before `check` for a residual of at least twice the tolerance (jumps of `D`): 592
+//! (random, 933 before the cell test), 78 (wide). `turns_add_nothing` skips both families in
+//! 7 709 of 19 938 calls (random) and 9 590 of 12 889 (wide). Of the head / tail candidates
+//! kept, 8 782 of 9 151 (random) and 939 of 978 (wide) have the duration of another family's
+//! candidate (the same motion found twice); 343 and 35 are profiles of their own and shorter
+//! than every other candidate, 26 and 4 of their own and longer.
 
 use super::profile::integrate;
 #[cfg(test)]
@@ -1208,6 +1231,7 @@ mod tests {
         let mut r = crate::math::SplitMix(59);
         for kind in ["random", "wide", "near_degenerate"] {
             WORK.with(|c| c.set(TurnWork::default()));
+            let mut kept = [0usize; 3];
             for i in 0..cases {
                 let pb = match kind {
                     "random" => {
@@ -1223,13 +1247,32 @@ mod tests {
                     "wide" => family_like(&mut r, false),
                     _ => family_like(&mut r, true),
                 };
-                let _ = step1(&pb);
+                let Some(s) = step1(&pb) else { continue };
+                // What the valid head / tail roots are: the same profile as another family's
+                // candidate (same duration), or a profile of their own, shorter than every
+                // other family's candidate or not.
+                let others = &s.candidates[..s.count];
+                let is_turn = |c: &Candidate| matches!(c.family, Family::Head(_) | Family::Tail(_));
+                let best_other = others
+                    .iter()
+                    .filter(|c| !is_turn(c))
+                    .fold(Real::INFINITY, |b, c| b.min(c.duration));
+                for c in others.iter().filter(|c| is_turn(c)) {
+                    let dup = others.iter().any(|o| {
+                        !is_turn(o) && (o.duration - c.duration).abs() <= 1e-9 * (1.0 + c.duration)
+                    });
+                    kept[usize::from(!dup) + usize::from(!dup && c.duration < best_other)] += 1;
+                }
             }
             let w = WORK.with(|c| c.get());
-            eprintln!("{kind}: {w:?}");
-            // Measured (20 000 each): random 37 909 turning-range run ends by the closed form,
-            // 229 by the head profile (before the closed form of the shape that goes on:
-            // 45 032 and 26 226, 37 %).
+            eprintln!(
+                "{kind}: {w:?}; head / tail candidates kept: {} the duration of another \
+                 family's, {} of their own (longer), {} of their own and shortest",
+                kept[0], kept[1], kept[2]
+            );
+            // Measured (20 000 each): see the module doc, "How often each path runs" (random:
+            // 37 909 turning-range run ends by the closed form, 229 by the head profile; before
+            // the closed form of the shape that goes on, 45 032 and 26 226, 37 %).
             let ends = w.turn_closed + w.turn_head;
             assert!(w.turn_head * 20 <= ends, "{kind}: {w:?}");
             if kind != "near_degenerate" {
