@@ -6,7 +6,11 @@
 //! Mirrored so that the first segment rises (`x = s·a1`, see `Mirrored`), the displacement
 //! `D(x)` of the head profile without plateau is smooth between changes of the inner
 //! transition's shape, and on each shape it has a closed form:
-//! - the transition *goes on* upward: the profile is that of a later `x`, `D` is constant;
+//! - the transition *goes on* upward: the profile is that of a later `x`, `D` is constant:
+//!   with the first segment the inner transition is the one rising transition from `(V0, A0)`
+//!   to `(Vf, Af)`, so `D` and `T` are those of the whole problem's time-optimal transition
+//!   (when it rises; the same on the plateau range), which is also the head profile at
+//!   `a1 = a0` (no first segment);
 //! - it *turns* to a peak `−u`, `u = √(x² + c)`: `D = P0(x) + P1(x)·u` with cubic `P0` and
 //!   quadratic `P1`, so `D' = N0/u + N1`; the zeros of `D'` are roots of
 //!   `N0² − N1²·u² = −c/(2J⁴)·q(x²)` with `q` quadratic (the factor `c` divides out);
@@ -29,6 +33,25 @@
 //! relative width `2e-9` around it (where `D` may jump) is searched as one piece; and where the
 //! switch condition holds identically (`c = 0` with `x < Af`, the transition exactly at the
 //! boundary between going on and turning) the shape is decided by rounding point by point.
+//! A sign change across such a cell is searched (bisection down to the jump, about 25 head
+//! profiles) unless the closed forms show that no point of the cell comes within twice the
+//! tolerance of `Δp` (`Mirrored::cell_has_no_root`, `Mirrored::plateau_cell_has_no_root`):
+//! then the search could only end on the jump, with a residual `turn_candidates` drops.
+//!
+//! ## How often each path runs
+//! Counted by `closed_form_run_ends_mostly_need_no_head_profile` on 20 000 problems of each
+//! kind (`random`: `PositionProblem::random`; `wide` and `near_degenerate`: drawn like those
+//! families of `tests/otg_families.rs`): turning-range run ends by the closed form / by the
+//! head profile 37 909 / 229 (random), 7 720 / 42 (wide), 212 / 0 (near-degenerate); before the
+//! closed form of the shape that goes on, 37 % of them needed the head profile. Plateau-range
+//! run ends have a closed form only where the transition goes on (728 of 18 017, random).
+//! Roots passed to `check`: 9 553, of which 9 151 valid (random); 1 061 and 978 (wide); roots
+//! dropped before `check` for a residual of at least twice the tolerance (jumps of `D`): 592
+//! (random, 933 before the cell test), 78 (wide). `turns_add_nothing` skips both families in
+//! 7 709 of 19 938 calls (random) and 9 590 of 12 889 (wide). Of the head / tail candidates
+//! kept, 8 782 of 9 151 (random) and 939 of 978 (wide) have the duration of another family's
+//! candidate (the same motion found twice); 343 and 35 are profiles of their own and shorter
+//! than every other candidate, 26 and 4 of their own and longer.
 
 use super::profile::integrate;
 #[cfg(test)]
@@ -129,6 +152,18 @@ fn transition_partials(tr: &Transition, v: Real, a: Real) -> (Real, Real) {
 /// needed) none is shorter than the best candidate either when
 /// `(|Δp| − p_tol) / max(|v0|, |vf|)` is at least the best duration.
 pub(super) fn turns_add_nothing(pb: &PositionProblem, s: &Step1) -> bool {
+    let skip = turns_add_nothing_inner(pb, s);
+    #[cfg(test)]
+    tests::count(|w| {
+        w.skip_tests += 1;
+        w.skipped += usize::from(skip);
+    });
+    skip
+}
+
+/// [`turns_add_nothing`] without its test counter.
+#[inline]
+fn turns_add_nothing_inner(pb: &PositionProblem, s: &Step1) -> bool {
     if pb.a0 * pb.af < 0.0 {
         return false;
     }
@@ -378,24 +413,69 @@ impl Mirrored {
         }
     }
 
+    /// `D` (mirrored) with a bound of its rounding where the inner transition clearly goes
+    /// on (the caller has checked its switch margin), from `full`, the time-optimal
+    /// transition `(v0, a0) → (vf, af)` of the whole problem; `None` when `full` turns the
+    /// other way (then the shapes disagree within rounding).
+    ///
+    /// Going on, the inner transition rises from `x` to the peak `√((A0² + Af²)/2 + J·(Vf −
+    /// V0))` (it does not depend on `x`; at least `max(x, Af)`), or to a plateau at `L`, and
+    /// comes down to `Af`: with the first segment it is the one rising transition from `(V0,
+    /// A0)` to `(Vf, Af)`, which is `full` (the rising and the falling shape reach the target
+    /// together only on the switch). So `D` and `T` are `full`'s, for every `x` and every
+    /// plateau time where the transition goes on. Every displacement term of either
+    /// evaluation is at most `T·(|V0| + |Vf| + A·T)` (`A` the largest acceleration), which
+    /// bounds the rounding.
+    #[inline]
+    fn goes_on(&self, full: &Transition) -> Option<(Real, Real)> {
+        if full.j[0] * self.s <= 0.0 {
+            return None;
+        }
+        let t = full.duration;
+        let a = self
+            .a0
+            .abs()
+            .max(self.af.abs())
+            .max(self.big_l)
+            .max(self.big_m);
+        let size = t * (self.v0.abs() + self.vf.abs() + a * t);
+        Some((self.s * full.displacement, 1e-12 * size))
+    }
+
     /// `D` (mirrored) at turning acceleration `x` without plateau from its closed form, with
-    /// a bound of its rounding: `None` where the inner transition goes on or is within rounding
-    /// of the switch (then only [`PositionProblem::head`] tells). Turning without plateau,
+    /// a bound of its rounding: `None` within rounding of the continue / turn switch (then
+    /// only [`PositionProblem::head`] tells). Where the inner transition goes on (the shape
+    /// has the direction of `full`, the time-optimal transition of the whole problem, see
+    /// [`Mirrored::goes_on`]), `D` is `full`'s displacement. Turning without plateau,
     /// `J²·D = J²·(P0 + P1·u)` with `3J²·P0 = A0³ − 3A0²·x − 3J·A0·V0 − Af³ + 3J·Af·Vf +
     /// 6J·V0·x + 3x³` and `2J²·P1 = 2x² − A0² − Af² + 2J·(V0 + Vf)`; with a plateau at `−M`,
     /// `J²·D = C0 + (2J·V0 − A0²)·x + (M² + 2J·V0 − A0²)/(2M)·x² + x³ + x⁴/(2M)` (`C0` below).
     /// Every term is a product of velocities `W` and accelerations `A` of the problem of the
     /// size of `W·A/J`, `A³/J²` or `W²/M` at most, which bounds the rounding.
     #[inline]
-    fn turn_displacement(&self, x: Real) -> Option<(Real, Real)> {
-        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+    fn turn_displacement(&self, x: Real, full: &Transition) -> Option<(Real, Real)> {
+        let (a0, af, v0, vf, jm) = (self.a0, self.af, self.v0, self.vf, self.jm);
         let inv_j = 1.0 / jm;
         let v1 = v0 + (x * x - a0 * a0) * 0.5 * inv_j;
         let direct = (x + af) * 0.5 * (af - x).abs() * inv_j;
         let margin = vf - v1 - direct;
-        if margin >= -1e-12 * (vf.abs() + v1.abs() + direct.abs()) {
+        let margin_scale = 1e-12 * (vf.abs() + v1.abs() + direct.abs());
+        if margin > margin_scale {
+            return self.goes_on(full);
+        }
+        if margin >= -margin_scale {
             return None;
         }
+        Some(self.turning_formula(x))
+    }
+
+    /// The closed form of `D` (mirrored) of the turning shapes at `x` (see
+    /// [`Self::turn_displacement`], which checks that the inner transition turns), with its
+    /// rounding bound: with a plateau at `−M` where `x² + c > M²`, without one otherwise.
+    #[inline]
+    fn turning_formula(&self, x: Real) -> (Real, Real) {
+        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let inv_j = 1.0 / jm;
         let a = a0.abs().max(af.abs()).max(x.abs()).max(m);
         let w = v0.abs().max(vf.abs()).max(a * a * inv_j);
         let size = w * a * inv_j + a * a * a * inv_j * inv_j;
@@ -417,7 +497,7 @@ impl Mirrored {
                 / (24.0 * m);
             let w0 = 2.0 * jm * v0 - a02;
             let poly = c0 + x * (w0 + x * ((m * m + w0) / (2.0 * m) + x * (1.0 + x / (2.0 * m))));
-            Some((poly * inv_j2, 1e-12 * (size + w * w / m)))
+            (poly * inv_j2, 1e-12 * (size + w * w / m))
         } else {
             let u = u2.max(0.0).sqrt();
             let p0 = (a0 * a0 * a0 - 3.0 * a0 * a0 * x - 3.0 * jm * a0 * v0 - af * af * af
@@ -426,8 +506,138 @@ impl Mirrored {
                 + 3.0 * x * x * x)
                 * (inv_j2 / 3.0);
             let p1 = (2.0 * x * x - a0 * a0 - af * af + 2.0 * jm * (v0 + vf)) * (0.5 * inv_j2);
-            Some((p0 + p1 * u, 1e-12 * size))
+            (p0 + p1 * u, 1e-12 * size)
         }
+    }
+
+    /// Whether `g = D − Δp` (original coordinates, `dp` = Δp) provably has no point within
+    /// the residual bound `far` (twice the position tolerance) on `[xa, xb]`, a piece of unknown
+    /// direction such as the cell around the continue / turn switch: then a bracketed search
+    /// there could only end on a jump of `D` with a residual of at least `far`, which
+    /// `turn_candidates` drops, and it is skipped.
+    ///
+    /// Shown when every point of the piece either goes on (`D` is `full`'s, see
+    /// [`Self::goes_on`]) or turns without plateau, and both values stay at least `far` plus
+    /// their rounding from `Δp`: `full`'s (it turns the way of `s`), and the turning closed
+    /// form `P0 + P1·u` on the whole piece: `u² = x² + c > 0` and `x² + c ≤ M²` at both ends
+    /// (the piece does not contain `x = 0`, so `x²` is monotone on it), no root of the
+    /// squared stationary-point equation of [`Self::turn_points`] in it (so the closed form
+    /// is monotone there), and its values at both ends on the same side of `Δp`.
+    fn cell_has_no_root(&self, xa: Real, xb: Real, full: &Transition, dp: Real, far: Real) -> bool {
+        let Some((d_on, err_on)) = self.goes_on(full) else {
+            return false;
+        };
+        if (self.s * d_on - dp).abs() < far + err_on || (xa <= 0.0 && xb >= 0.0) {
+            return false;
+        }
+        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let (ua, ub) = (xa * xa + self.c, xb * xb + self.c);
+        if ua.min(ub) <= 0.0 || ua.max(ub) > m * m {
+            return false;
+        }
+        let w = a0 * a0 - 2.0 * jm * v0;
+        let (ys, ny) = quadratic_roots(
+            6.0,
+            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
+            2.0 * w * w,
+        );
+        let (sq_lo, sq_hi) = ((xa * xa).min(xb * xb), (xa * xa).max(xb * xb));
+        // Far wider than the rounding of the roots (`√ε` relative near a double root).
+        let near = 1e-6 * sq_hi + Real::MIN_POSITIVE;
+        if ys[..ny]
+            .iter()
+            .any(|&y| y >= sq_lo - near && y <= sq_hi + near)
+        {
+            return false;
+        }
+        let (da, ea) = self.turning_formula(xa);
+        let (db, eb) = self.turning_formula(xb);
+        let (ga, gb) = (self.s * da - dp, self.s * db - dp);
+        ga.abs() >= far + ea && gb.abs() >= far + eb && (ga < 0.0) == (gb < 0.0)
+    }
+
+    /// `D` (mirrored) with a bound of its rounding at the plateau time where the plateau at
+    /// `L` ends at the mirrored velocity `v1`, where the inner transition clearly goes on
+    /// (it extends the plateau; see [`Self::goes_on`]); `None` elsewhere.
+    #[inline]
+    fn plateau_goes_on(&self, v1: Real, full: &Transition) -> Option<(Real, Real)> {
+        let (l, af) = (self.big_l, self.af);
+        let direct = (l + af) * 0.5 * (af - l).abs() / self.jm;
+        let margin = self.vf - v1 - direct;
+        if margin > 1e-12 * (self.vf.abs() + v1.abs() + direct.abs()) {
+            self.goes_on(full)
+        } else {
+            None
+        }
+    }
+
+    /// `D` (mirrored) at plateau time `tp` of the turning shape without plateau at `−M`, with
+    /// a bound of its rounding, whatever shape the transition takes there (the formula
+    /// continued): the plateau at `L` starts at `(p_tau, v_tau)` (mirrored) and ends at `v1 =
+    /// v_tau + L·tp`; the transition turns down to `−u`, `u² = (L² + Af²)/2 + J·(v1 − Vf)`, in
+    /// `t0 = (L + u)/J` and comes up to `Af` in `t2 = (u + Af)/J`; a segment of jerk `j` and
+    /// duration `τ` from velocity `v` to `v'` moves `τ·(v + v')/2 − j·τ³/12`.
+    #[inline]
+    fn plateau_turn_formula(&self, (p_tau, v_tau): (Real, Real), tp: Real) -> (Real, Real) {
+        let (l, af, jm, vf) = (self.big_l, self.af, self.jm, self.vf);
+        let v1 = v_tau + l * tp;
+        let p1 = p_tau + tp * (v_tau + 0.5 * l * tp);
+        let u = (0.5 * (l * l + af * af) + jm * (v1 - vf)).max(0.0).sqrt();
+        let (t0, t2) = ((l + u) / jm, (u + af) / jm);
+        let vm = v1 + l * t0 - 0.5 * jm * t0 * t0;
+        let x = 0.5 * (t0 * (v1 + vm) + t2 * (vm + vf)) + jm * (t0 * t0 * t0 - t2 * t2 * t2) / 12.0;
+        let a = l.max(self.big_m).max(af.abs()).max(self.a0.abs());
+        let t = tp + t0 + t2.abs();
+        let size = t * (v_tau.abs() + v1.abs() + vm.abs() + vf.abs() + a * t) + p_tau.abs();
+        (p1 + x, 1e-11 * size)
+    }
+
+    /// [`Self::cell_has_no_root`] for a piece `[ta, tb]` of the plateau range (the plateau at
+    /// `L` from `(p_tau, v_tau)`, mirrored): every point of it goes on (`D` is `full`'s) or
+    /// turns without plateau (`D` from [`Self::plateau_turn_formula`]), and both stay at least
+    /// `far` plus their rounding from `Δp`: `0 < u² ≤ M²` at both ends (`u²` rises with `tp`),
+    /// no root of the slope's cubic in `u` (see [`plateau_splits`]) between them, and the
+    /// formula's values at both ends on the same side of `Δp`.
+    fn plateau_cell_has_no_root(
+        &self,
+        start: (Real, Real),
+        (ta, tb): (Real, Real),
+        full: &Transition,
+        dp: Real,
+        far: Real,
+    ) -> bool {
+        let Some((d_on, err_on)) = self.goes_on(full) else {
+            return false;
+        };
+        if (self.s * d_on - dp).abs() < far + err_on {
+            return false;
+        }
+        let (l, af, jm, vf, m) = (self.big_l, self.af, self.jm, self.vf, self.big_m);
+        let u2 = |tp: Real| 0.5 * (l * l + af * af) + jm * (start.1 + l * tp - vf);
+        let (ua, ub) = (u2(ta), u2(tb));
+        if ua <= 0.0 || ub > m * m || ua > ub {
+            return false;
+        }
+        let c = [
+            l * (jm * vf - 0.5 * af * af),
+            jm * vf + 0.5 * (l * l - af * af),
+            1.5 * l,
+            1.0,
+        ];
+        let mut r = [0.0; 3];
+        if cubic_roots_in(
+            &c,
+            ua.sqrt() * (1.0 - 1e-6),
+            ub.sqrt() * (1.0 + 1e-6),
+            &mut r,
+        ) > 0
+        {
+            return false;
+        }
+        let (da, ea) = self.plateau_turn_formula(start, ta);
+        let (db, eb) = self.plateau_turn_formula(start, tb);
+        let (ga, gb) = (self.s * da - dp, self.s * db - dp);
+        ga.abs() >= far + ea && gb.abs() >= far + eb && (ga < 0.0) == (gb < 0.0)
     }
 
     /// `dD_m/dtp` on the plateau at `L` for the shape `shape`, where the plateau ends at the
@@ -485,8 +695,20 @@ impl Mirrored {
                 }
             }
         }
+        // Which turning shapes the range can hold at all: `shape_at` tells them apart by
+        // `x² + c` against `M²`, and `x²` over the range lies between these two (rounding
+        // keeps the order), so a skipped quadratic has no root of its shape here.
+        let (sq_lo, sq_hi) = (x_lo * x_lo, x_hi * x_hi);
+        let min_sq = if x_lo < 0.0 && x_hi > 0.0 {
+            0.0
+        } else {
+            sq_lo.min(sq_hi)
+        };
+        let (turn_possible, plateau_possible) =
+            (min_sq + self.c <= m * m, sq_lo.max(sq_hi) + self.c > m * m);
+        // The plateau onset changes the shape only where both turning shapes occur.
         let onset = m * m - self.c;
-        if onset >= 0.0 {
+        if onset >= 0.0 && turn_possible && plateau_possible {
             let r = onset.sqrt();
             for x in [r, -r] {
                 if self.shape_at(x) != Inner::Continue {
@@ -495,11 +717,15 @@ impl Mirrored {
             }
         }
         let w = a0 * a0 - 2.0 * jm * v0;
-        let (ys, ny) = quadratic_roots(
-            6.0,
-            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
-            2.0 * w * w,
-        );
+        let (ys, ny) = if turn_possible {
+            quadratic_roots(
+                6.0,
+                14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
+                2.0 * w * w,
+            )
+        } else {
+            ([0.0; 2], 0)
+        };
         for &y in &ys[..ny] {
             if y < 0.0 {
                 continue;
@@ -516,7 +742,11 @@ impl Mirrored {
                 }
             }
         }
-        let (xs, nx) = quadratic_roots(2.0, m, 2.0 * jm * v0 - a0 * a0);
+        let (xs, nx) = if plateau_possible {
+            quadratic_roots(2.0, m, 2.0 * jm * v0 - a0 * a0)
+        } else {
+            ([0.0; 2], 0)
+        };
         for &x in &xs[..nx] {
             if x > x_lo && x < x_hi && self.shape_at(x) == Inner::TurnPlateau {
                 push(out, x);
@@ -558,8 +788,9 @@ fn sign_of(x: Real) -> Real {
 /// ends of the runs are evaluated (`value`: `(g, T)`). A run on which `g` moves away from zero
 /// (or stays) holds no root and keeps the sign, so its right end is evaluated only when a
 /// later run needs it for a bracket. Each run with a sign change holds exactly one root, found
-/// by [`monotone_root`] (`point`: `g` with its slope). The left end's root (`g_lo = 0`) is the
-/// caller's.
+/// by [`monotone_root`] (`point`: `g` with its slope), unless the piece is of unknown
+/// direction and `no_root(xa, xb)` shows that it holds no root (a jump of `D`). The left end's
+/// root (`g_lo = 0`) is the caller's.
 #[allow(clippy::too_many_arguments)]
 fn monotone_runs(
     (x_lo, x_hi): (Real, Real),
@@ -569,6 +800,7 @@ fn monotone_runs(
     direction: impl Fn(Real, Real) -> Real,
     value: impl Fn(Real) -> (Real, Real),
     point: impl Fn(Real) -> Point,
+    no_root: impl Fn(Real, Real) -> bool,
     mut add: impl FnMut(Real, Real, Real),
 ) -> Real {
     // The left end of the next run: `(x, g or NaN when not evaluated, sign of g)`.
@@ -584,7 +816,9 @@ fn monotone_runs(
             add(xb, tb, gb);
         } else if sa * gb < 0.0 {
             let ga = if ga.is_nan() { value(xa).0 } else { ga };
-            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
+            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) && !(dir == 0.0 && no_root(xa, xb)) {
+                #[cfg(test)]
+                tests::count(|w| w.newton += 1);
                 let (x, t, g) = monotone_root(&point, xa, xb, ga, gb);
                 add(x, t, g);
             }
@@ -637,6 +871,11 @@ fn monotone_runs(
 pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: bool, out: &mut F) {
     let l = pb.lim;
     let orig = if tail { pb.reversed() } else { *pb };
+    // The time-optimal transition of the whole problem: the head profile at `a1 = a0`, and
+    // wherever the inner transition goes on (see [`Mirrored::goes_on`]).
+    let mut full_cell: Option<Transition> = None;
+    #[cfg(test)]
+    tests::count(|w| w.calls += 1);
     for s in [1i8, -1] {
         let sf = Real::from(s);
         let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
@@ -649,12 +888,20 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             Family::Head(s)
         };
         let mirrored = Mirrored::new(pb, sf);
+        let full = *full_cell.get_or_insert_with(|| {
+            transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max)
+        });
         // A root `(a1, tp)` with its duration and residual.
         let mut add = |a1: Real, tp: Real, t: Real, g: Real| {
             // Closed-form end test first: `D` is the profile's end position up to rounding
             // far below the tolerance, so a root that misses `Δp` by twice the tolerance (a
             // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
             if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
+                #[cfg(test)]
+                tests::count(|w| {
+                    w.far_roots += 1;
+                    w.far_plateau += usize::from(tp != 0.0);
+                });
                 return;
             }
             let c = Candidate {
@@ -663,7 +910,13 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 tc: tp,
                 duration: t,
             };
-            if check(&orig, &c) {
+            let valid = check(&orig, &c);
+            #[cfg(test)]
+            tests::count(|w| {
+                w.checked += 1;
+                w.valid += usize::from(valid);
+            });
+            if valid {
                 out(c);
             }
         };
@@ -681,23 +934,26 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             let (x_lo, x_hi) = (sf * lo, sf * hi);
             let mut pts = [0.0; 10];
             let n = mirrored.turn_points(x_lo, x_hi, &mut pts);
+            #[cfg(test)]
+            tests::count(|w| w.ranges += 1);
             // `(D − Δp, T)` at a run end: the closed form where its sign is clear of its
             // rounding (then `T` is not needed: NaN), else the head profile.
             let value = |x: Real| {
-                if let Some((d, err)) = mirrored.turn_displacement(x) {
+                if let Some((d, err)) = mirrored.turn_displacement(x, &full) {
                     let g = sf * d - pb.dp;
                     if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
                         #[cfg(test)]
-                        tests::count_run_end(true);
+                        tests::count(|w| w.turn_closed += 1);
                         return (g, Real::NAN);
                     }
                 }
                 #[cfg(test)]
-                tests::count_run_end(false);
+                tests::count(|w| w.turn_head += 1);
                 let (d, t, _, _) = pb.head(sf, sf * x, 0.0);
                 (d - pb.dp, t)
             };
-            let (g_lo, t_lo) = value(x_lo);
+            // At `a1 = a0` the head profile is `full` (no first segment): the same numbers.
+            let (g_lo, t_lo) = (full.displacement - pb.dp, full.duration);
             if g_lo == 0.0 {
                 add(sf * x_lo, 0.0, t_lo, g_lo);
             }
@@ -709,12 +965,18 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 |xa, xb| mirrored.direction(xa, xb),
                 value,
                 at_turn,
+                |xa, xb| {
+                    let skip = mirrored.cell_has_no_root(xa, xb, &full, pb.dp, 2.0 * pb.p_tol);
+                    #[cfg(test)]
+                    tests::count(|w| w.cells_skipped += usize::from(skip));
+                    skip
+                },
                 |x, t, g| add(sf * x, 0.0, t, g),
             ));
         }
         // Plateau at the limit, up to where the velocity would leave its limit.
         if tp_end > 0.0 {
-            let (_, v_tau, _) = integrate(
+            let (p_tau, v_tau, _) = integrate(
                 0.0,
                 pb.v0,
                 pb.a0,
@@ -730,6 +992,16 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 (d - pb.dp, t, slope, noise)
             };
             let value = |tp: Real| {
+                if let Some((d, err)) = mirrored.plateau_goes_on(sf * (v_tau + lim_a * tp), &full) {
+                    let g = sf * d - pb.dp;
+                    if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
+                        #[cfg(test)]
+                        tests::count(|w| w.plateau_closed += 1);
+                        return (g, Real::NAN);
+                    }
+                }
+                #[cfg(test)]
+                tests::count(|w| w.plateau_head += 1);
                 let (d, t, _, _) = pb.head(sf, lim_a, tp);
                 (d - pb.dp, t)
             };
@@ -738,6 +1010,8 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             // Monotone pieces of D(tp), see [`plateau_splits`].
             let mut sp = [0.0; 7];
             let ns = plateau_splits(pb, sf, tp_end, &mut sp);
+            #[cfg(test)]
+            tests::count(|w| w.ranges += 1);
             monotone_runs(
                 (0.0, tp_end),
                 &sp[..ns],
@@ -746,6 +1020,15 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 |ta, tb| mirrored.plateau_direction(sf * v_tau, ta, tb),
                 value,
                 at_plateau,
+                |ta, tb| {
+                    let start = (sf * p_tau, sf * v_tau);
+                    let far = 2.0 * pb.p_tol;
+                    let skip =
+                        mirrored.plateau_cell_has_no_root(start, (ta, tb), &full, pb.dp, far);
+                    #[cfg(test)]
+                    tests::count(|w| w.cells_skipped += usize::from(skip));
+                    skip
+                },
                 |tp, t, g| add(lim_a, tp, t, g),
             );
         }
@@ -840,16 +1123,49 @@ mod tests {
     use super::super::step1::step1;
     use super::*;
 
-    thread_local! {
-        /// Run ends of the turning range evaluated `(by the closed form, by the head profile)`.
-        static RUN_ENDS: core::cell::Cell<(usize, usize)> = const { core::cell::Cell::new((0, 0)) };
+    /// What `turn_candidates` did (this thread), for the tests that count it.
+    #[derive(Clone, Copy, Debug, Default)]
+    pub(super) struct TurnWork {
+        /// Run ends of the turning range evaluated by the closed form.
+        pub turn_closed: usize,
+        /// Run ends of the turning range evaluated by the head profile (fallback).
+        pub turn_head: usize,
+        /// Run ends of the plateau range evaluated by the closed form (the transition goes on).
+        pub plateau_closed: usize,
+        /// Run ends of the plateau range evaluated by the head profile.
+        pub plateau_head: usize,
+        /// Roots dropped before `check`: residual at least twice the tolerance (a jump of `D`).
+        pub far_roots: usize,
+        /// Roots passed to `check`.
+        pub checked: usize,
+        /// Roots `check` accepted.
+        pub valid: usize,
+        /// Calls of `turns_add_nothing`.
+        pub skip_tests: usize,
+        /// Calls of `turns_add_nothing` that skipped the families.
+        pub skipped: usize,
+        /// Calls of `turn_candidates`.
+        pub calls: usize,
+        /// Parameter ranges searched (turning and plateau ranges).
+        pub ranges: usize,
+        /// Bracketed Newton runs (sign changes).
+        pub newton: usize,
+        /// Sign changes without a root (`Mirrored::cell_has_no_root`): no Newton run.
+        pub cells_skipped: usize,
+        /// Of `far_roots`, those of the plateau range.
+        pub far_plateau: usize,
     }
 
-    /// Counts one run-end evaluation of the turning range (this thread).
-    pub(super) fn count_run_end(closed: bool) {
-        RUN_ENDS.with(|c| {
-            let (a, b) = c.get();
-            c.set(if closed { (a + 1, b) } else { (a, b + 1) });
+    thread_local! {
+        static WORK: core::cell::Cell<TurnWork> = core::cell::Cell::new(TurnWork::default());
+    }
+
+    /// Updates this thread's counts.
+    pub(super) fn count(f: impl FnOnce(&mut TurnWork)) {
+        WORK.with(|c| {
+            let mut w = c.get();
+            f(&mut w);
+            c.set(w);
         });
     }
 
@@ -858,34 +1174,111 @@ mod tests {
         let ((lo, hi), _) = turn_ranges(pb, sg)?;
         ((hi - lo) * sg > 0.0).then_some((lo, hi))
     }
+    /// A problem drawn like the `wide` family of `tests/otg_families.rs` (state and target
+    /// velocity / acceleration each present with its probability there, a valid target) or,
+    /// with `near_degenerate`, like that family (everything but the limits at most `1e-6`,
+    /// exactly zero often; `af = 0`).
+    fn family_like(r: &mut crate::math::SplitMix, near_degenerate: bool) -> PositionProblem {
+        let mut pb = PositionProblem::random(r);
+        let l = pb.lim;
+        let tiny = |r: &mut crate::math::SplitMix, p0: Real| {
+            if r.uniform() < p0 {
+                return 0.0;
+            }
+            let m = (10.0 as Real).powf(r.range([-17.0, -6.0]));
+            if r.uniform() < 0.5 { m } else { -m }
+        };
+        if near_degenerate {
+            pb.dp = if r.uniform() < 0.1 { 0.0 } else { tiny(r, 0.0) };
+            pb.v0 = tiny(r, 0.4);
+            pb.a0 = tiny(r, 0.4);
+            pb.vf = if r.uniform() < 0.2 { tiny(r, 0.5) } else { 0.0 };
+            pb.af = 0.0;
+            return pb;
+        }
+        let pick = |r: &mut crate::math::SplitMix, p: Real, lo: Real, hi: Real, k: Real| {
+            if r.uniform() < p {
+                k * r.range([lo, hi])
+            } else {
+                0.0
+            }
+        };
+        pb.v0 = pick(r, 0.6, l.v_min, l.v_max, 0.95);
+        pb.a0 = pick(r, 0.5, l.a_min, l.a_max, 0.95);
+        pb.dp = r.range([-4.0 * l.v_max, 4.0 * l.v_max]);
+        pb.vf = pick(r, 0.4, l.v_min, l.v_max, 0.9);
+        pb.af = pick(r, 0.3, l.a_min, l.a_max, 0.9);
+        // rsruckig's validity rule: the velocity stays inside once `af` is brought to zero.
+        let v_end = pb.vf + pb.af * pb.af.abs() / (2.0 * l.j_max);
+        if v_end > l.v_max || v_end < l.v_min {
+            pb.af = 0.0;
+        }
+        pb
+    }
+
     #[test]
     fn closed_form_run_ends_mostly_need_no_head_profile() {
-        // How often a run end of the turning range needs the head profile because the closed
-        // form is not trusted (the inner transition goes on, is within rounding of the
-        // switch, or D − Δp is within the closed form's rounding bound): random problems,
-        // a third of them near rest at the target (v, a, Δp scaled by 1e-6).
+        // How often a run end needs the head profile because the closed form is not trusted
+        // (within rounding of the continue / turn switch, or D − Δp within the closed form's
+        // rounding bound; on the plateau range only the shape that goes on has a closed form
+        // here), and what happens to the roots: random problems (a third of them near rest
+        // at the target: v, a, Δp scaled by 1e-6) and problems drawn like the `wide` and
+        // `near_degenerate` families. `OTG_SERVO_TURN_CASES` problems of each kind.
+        let cases: usize = std::env::var("OTG_SERVO_TURN_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(20_000);
         let mut r = crate::math::SplitMix(59);
-        RUN_ENDS.with(|c| c.set((0, 0)));
-        for i in 0..20_000 {
-            let mut pb = PositionProblem::random(&mut r);
-            pb.dp *= 0.3;
-            if i % 3 == 0 {
-                for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
-                    *x *= 1e-6;
+        for kind in ["random", "wide", "near_degenerate"] {
+            WORK.with(|c| c.set(TurnWork::default()));
+            let mut kept = [0usize; 3];
+            for i in 0..cases {
+                let pb = match kind {
+                    "random" => {
+                        let mut pb = PositionProblem::random(&mut r);
+                        pb.dp *= 0.3;
+                        if i % 3 == 0 {
+                            for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
+                                *x *= 1e-6;
+                            }
+                        }
+                        pb
+                    }
+                    "wide" => family_like(&mut r, false),
+                    _ => family_like(&mut r, true),
+                };
+                let Some(s) = step1(&pb) else { continue };
+                // What the valid head / tail roots are: the same profile as another family's
+                // candidate (same duration), or a profile of their own, shorter than every
+                // other family's candidate or not.
+                let others = &s.candidates[..s.count];
+                let is_turn = |c: &Candidate| matches!(c.family, Family::Head(_) | Family::Tail(_));
+                let best_other = others
+                    .iter()
+                    .filter(|c| !is_turn(c))
+                    .fold(Real::INFINITY, |b, c| b.min(c.duration));
+                for c in others.iter().filter(|c| is_turn(c)) {
+                    let dup = others.iter().any(|o| {
+                        !is_turn(o) && (o.duration - c.duration).abs() <= 1e-9 * (1.0 + c.duration)
+                    });
+                    kept[usize::from(!dup) + usize::from(!dup && c.duration < best_other)] += 1;
                 }
             }
-            let _ = step1(&pb);
+            let w = WORK.with(|c| c.get());
+            eprintln!(
+                "{kind}: {w:?}; head / tail candidates kept: {} the duration of another \
+                 family's, {} of their own (longer), {} of their own and shortest",
+                kept[0], kept[1], kept[2]
+            );
+            // Measured (20 000 each): see the module doc, "How often each path runs" (random:
+            // 37 909 turning-range run ends by the closed form, 229 by the head profile; before
+            // the closed form of the shape that goes on, 45 032 and 26 226, 37 %).
+            let ends = w.turn_closed + w.turn_head;
+            assert!(w.turn_head * 20 <= ends, "{kind}: {w:?}");
+            if kind != "near_degenerate" {
+                assert!(ends > cases / 4 && w.valid > 0, "{kind}: {w:?}");
+            }
         }
-        let (closed, head) = RUN_ENDS.with(|c| c.get());
-        eprintln!(
-            "turning-range run ends: {closed} by the closed form, {head} by the head profile"
-        );
-        // Measured: 45 032 by the closed form, 26 226 (37 %) by the head profile (the shape
-        // where the inner transition goes on has no closed form here yet).
-        assert!(
-            closed > 10_000 && head * 2 < closed + head,
-            "{closed} {head}"
-        );
     }
 
     /// For the head family of the problem and of its reverse (the tail family): the sign
@@ -1145,38 +1538,212 @@ mod tests {
 
     #[test]
     fn closed_form_turn_displacement_matches_the_head_profile() {
-        // The closed-form D of `Mirrored::turn_displacement` against `PositionProblem::head`
-        // (integrated segments), within its stated rounding bound, on random turning ranges.
+        // The closed-form D of `Mirrored::turn_displacement` (and, on the plateau range, of
+        // `Mirrored::plateau_goes_on`) against `PositionProblem::head` (integrated segments),
+        // within its stated rounding bound, on random turning ranges: every shape of the
+        // inner transition (going on: `D` is that of the whole problem's transition).
         let mut r = crate::math::SplitMix(53);
-        let (mut turn, mut plateau) = (0, 0);
+        let (mut turn, mut plateau, mut goes_on, mut plateau_goes_on) = (0, 0, 0, 0);
         for _ in 0..4000 {
             let pb = PositionProblem::random(&mut r);
+            let l = pb.lim;
+            let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
             for sg in [1.0, -1.0] {
-                let Some((lo, hi)) = turning_range(&pb, sg) else {
+                let Some(((lo, hi), tp_end)) = turn_ranges(&pb, sg) else {
                     continue;
                 };
                 let m = Mirrored::new(&pb, sg);
                 for f in [0.0, 0.11, 0.37, 0.5, 0.83, 1.0] {
                     let a1 = lo + f * (hi - lo);
-                    let Some((d, err)) = m.turn_displacement(sg * a1) else {
+                    if (hi - lo) * sg <= 0.0 {
+                        break;
+                    }
+                    let Some((d, err)) = m.turn_displacement(sg * a1, &full) else {
                         continue;
                     };
-                    let (dh, _, _, tr) = pb.head(sg, a1, 0.0);
+                    let (dh, t, _, tr) = pb.head(sg, a1, 0.0);
                     assert!(
                         (sg * d - dh).abs() <= err,
                         "{pb:?} s {sg} a1 {a1}: closed form {} vs {dh} (bound {err})",
                         sg * d
                     );
-                    assert!(err <= 1e-9 * (1.0 + dh.abs()) + 1e-9, "{err} {dh}");
-                    if tr.t[1] > 0.0 {
-                        plateau += 1;
+                    if Inner::of(&tr, sg) == Inner::Continue {
+                        assert!(err <= 1e-12 * t * (6.0 + 6.0 * t), "{err} {t}");
+                        goes_on += 1;
                     } else {
-                        turn += 1;
+                        assert!(err <= 1e-9 * (1.0 + dh.abs()) + 1e-9, "{err} {dh}");
+                        if tr.t[1] > 0.0 {
+                            plateau += 1;
+                        } else {
+                            turn += 1;
+                        }
+                    }
+                }
+                if tp_end <= 0.0 {
+                    continue;
+                }
+                let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
+                let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
+                let (_, v_tau, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
+                for f in [0.0, 0.23, 0.5, 0.77, 1.0] {
+                    let tp = f * tp_end;
+                    let (dh, _, _, tr) = pb.head(sg, lim_a, tp);
+                    let closed = m.plateau_goes_on(sg * (v_tau + lim_a * tp), &full);
+                    let on = Inner::of(&tr, sg) == Inner::Continue;
+                    if let Some((d, err)) = closed {
+                        assert!(on, "{pb:?} s {sg} tp {tp}: goes on, but {tr:?}");
+                        assert!(
+                            (sg * d - dh).abs() <= err,
+                            "{pb:?} s {sg} tp {tp}: closed form {} vs {dh} (bound {err})",
+                            sg * d
+                        );
+                        plateau_goes_on += 1;
                     }
                 }
             }
         }
-        assert!(turn > 2000 && plateau > 200, "{turn} {plateau}");
+        assert!(
+            turn > 2000 && plateau > 200 && goes_on > 1000 && plateau_goes_on > 200,
+            "{turn} {plateau} {goes_on} {plateau_goes_on}"
+        );
+    }
+
+    #[test]
+    fn cells_without_a_root_hold_no_candidate() {
+        // Wherever `Mirrored::cell_has_no_root` skips a sign change on a piece of unknown
+        // direction (the cell around the continue / turn switch), the head profile on a dense
+        // grid of the piece stays at least twice the tolerance from Δp, and the bracketed
+        // search that ran there before ends on a residual `turn_candidates` drops.
+        let mut r = crate::math::SplitMix(61);
+        let (mut signs, mut skipped) = (0, 0);
+        let (mut plateau_signs, mut plateau_skipped) = (0, 0);
+        for i in 0..20_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            pb.dp *= 0.3;
+            if i % 2 == 0 {
+                pb.af = pb.af.abs().copysign(pb.a0);
+            }
+            let l = pb.lim;
+            let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
+            let far = 2.0 * pb.p_tol;
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
+                    continue;
+                };
+                let m = Mirrored::new(&pb, sg);
+                let (x_lo, x_hi) = (sg * lo, sg * hi);
+                let mut pts = [0.0; 10];
+                let n = if x_hi > x_lo {
+                    m.turn_points(x_lo, x_hi, &mut pts)
+                } else {
+                    0
+                };
+                let g = |x: Real| pb.head(sg, sg * x, 0.0).0 - pb.dp;
+                let mut xa = x_lo;
+                for k in 0..=n {
+                    if x_hi <= x_lo {
+                        break;
+                    }
+                    let xb = if k == n { x_hi } else { pts[k] };
+                    let (a, b) = (xa, xb);
+                    xa = xb;
+                    let (ga, gb) = (g(a), g(b));
+                    if m.direction(a, b) != 0.0 || ga == 0.0 || (ga < 0.0) == (gb < 0.0) {
+                        continue;
+                    }
+                    signs += 1;
+                    if !m.cell_has_no_root(a, b, &full, pb.dp, far) {
+                        continue;
+                    }
+                    skipped += 1;
+                    for i in 0..=400 {
+                        let x = a + (b - a) * (i as Real) / 400.0;
+                        assert!(
+                            g(x).abs() >= far,
+                            "{pb:?} s {sg} on [{a}, {b}]: g({x}) = {}",
+                            g(x)
+                        );
+                    }
+                    let at = |x: Real| -> Point {
+                        let (d, t, _, tr) = pb.head(sg, sg * x, 0.0);
+                        let noise = Real::EPSILON
+                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                        (
+                            d - pb.dp,
+                            t,
+                            sg * m.turn_slope(Inner::of(&tr, sg), x),
+                            noise,
+                        )
+                    };
+                    let (x, _, gx) = monotone_root(at, a, b, ga, gb);
+                    assert!(
+                        gx.abs() >= far,
+                        "{pb:?} s {sg}: root {x} with residual {gx}"
+                    );
+                }
+                // The plateau range, split by `plateau_splits`.
+                let ((_, _), tp_end) = turn_ranges(&pb, sg).expect("turning range");
+                if tp_end <= 0.0 {
+                    continue;
+                }
+                let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
+                let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
+                let (p_tau, v_tau, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
+                let start = (sg * p_tau, sg * v_tau);
+                let mut sp = [0.0; 7];
+                let ns = plateau_splits(&pb, sg, tp_end, &mut sp);
+                let g = |tp: Real| pb.head(sg, lim_a, tp).0 - pb.dp;
+                let mut ta = 0.0;
+                for k in 0..=ns {
+                    let tb = if k == ns { tp_end } else { sp[k] };
+                    let (a, b) = (ta, tb);
+                    ta = tb;
+                    let (ga, gb) = (g(a), g(b));
+                    if m.plateau_direction(start.1, a, b) != 0.0
+                        || ga == 0.0
+                        || (ga < 0.0) == (gb < 0.0)
+                    {
+                        continue;
+                    }
+                    plateau_signs += 1;
+                    if !m.plateau_cell_has_no_root(start, (a, b), &full, pb.dp, far) {
+                        continue;
+                    }
+                    plateau_skipped += 1;
+                    for i in 0..=400 {
+                        let tp = a + (b - a) * (i as Real) / 400.0;
+                        assert!(
+                            g(tp).abs() >= far,
+                            "{pb:?} s {sg} on [{a}, {b}]: g({tp}) = {}",
+                            g(tp)
+                        );
+                    }
+                    let at = |tp: Real| -> Point {
+                        let (d, t, _, tr) = pb.head(sg, lim_a, tp);
+                        let v1 = sg * (v_tau + lim_a * tp);
+                        let noise = Real::EPSILON
+                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+                        (
+                            d - pb.dp,
+                            t,
+                            sg * m.plateau_slope(Inner::of(&tr, sg), v1),
+                            noise,
+                        )
+                    };
+                    let (tp, _, gt) = monotone_root(at, a, b, ga, gb);
+                    assert!(
+                        gt.abs() >= far,
+                        "{pb:?} s {sg}: root tp {tp} with residual {gt}"
+                    );
+                }
+            }
+        }
+        eprintln!("plateau range: {plateau_signs} such sign changes, {plateau_skipped} skipped");
+        assert!(plateau_skipped > 50, "{plateau_signs} {plateau_skipped}");
+        eprintln!("{signs} sign changes on pieces of unknown direction, {skipped} skipped");
+        // Measured: 280 sign changes, 124 skipped (the rest: within the bounds, or a
+        // stationary point or the plateau onset near the cell).
+        assert!(skipped > 50, "{signs} {skipped}");
     }
 
     #[test]
