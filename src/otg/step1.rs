@@ -611,9 +611,6 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 
 /// [`step1`] written in place into `out` (the calculator's per-DOF slot: no copy of the
 /// candidate array on return); `None` when no candidate was found.
-// The head / tail lines below are written for an owned `Step1` (kept as they are, shared
-// with `step1_turn.rs`), so `&s` borrows the reference `s` here.
-#[allow(clippy::needless_borrow)]
 #[inline(never)]
 pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
     let s = out.insert(Step1::default());
@@ -784,7 +781,7 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
     }
 
     // Profiles whose acceleration turns without passing through zero.
-    if (pb.a0 != 0.0 || pb.af != 0.0) && !turns_add_nothing(pb, &s) {
+    if (pb.a0 != 0.0 || pb.af != 0.0) && !turns_add_nothing(pb, s) {
         turn_candidates(pb, false, &mut |c| s.add(c));
         turn_candidates(&pb.reversed(), true, &mut |c| s.add(c));
     }
