@@ -1608,6 +1608,30 @@ mod tests {
         );
     }
 
+    /// A skipped cell `[a, b]` (the head profile's `g = D − Δp` changes sign across it): `g`
+    /// stays at least `far` from zero on a 401-point grid, and the bracketed search that ran
+    /// there before ends on a residual at least `far` (one `turn_candidates` drops).
+    fn assert_cell_far(
+        g: &dyn Fn(Real) -> Real,
+        at: impl Fn(Real) -> Point,
+        (a, b): (Real, Real),
+        (ga, gb): (Real, Real),
+        far: Real,
+        label: &dyn Fn() -> String,
+    ) {
+        for i in 0..=400 {
+            let x = a + (b - a) * (i as Real) / 400.0;
+            assert!(
+                g(x).abs() >= far,
+                "{} on [{a}, {b}]: g({x}) = {}",
+                label(),
+                g(x)
+            );
+        }
+        let (x, _, gx) = monotone_root(at, a, b, ga, gb);
+        assert!(gx.abs() >= far, "{}: root {x} with residual {gx}", label());
+    }
+
     #[test]
     fn cells_without_a_root_hold_no_candidate() {
         // Wherever `Mirrored::cell_has_no_root` skips a sign change on a piece of unknown
@@ -1656,14 +1680,6 @@ mod tests {
                         continue;
                     }
                     skipped += 1;
-                    for i in 0..=400 {
-                        let x = a + (b - a) * (i as Real) / 400.0;
-                        assert!(
-                            g(x).abs() >= far,
-                            "{pb:?} s {sg} on [{a}, {b}]: g({x}) = {}",
-                            g(x)
-                        );
-                    }
                     let at = |x: Real| -> Point {
                         let (d, t, _, tr) = pb.head(sg, sg * x, 0.0);
                         let noise = Real::EPSILON
@@ -1675,11 +1691,7 @@ mod tests {
                             noise,
                         )
                     };
-                    let (x, _, gx) = monotone_root(at, a, b, ga, gb);
-                    assert!(
-                        gx.abs() >= far,
-                        "{pb:?} s {sg}: root {x} with residual {gx}"
-                    );
+                    assert_cell_far(&g, at, (a, b), (ga, gb), far, &|| format!("{pb:?} s {sg}"));
                 }
                 // The plateau range, split by `plateau_splits`.
                 let ((_, _), tp_end) = turn_ranges(&pb, sg).expect("turning range");
@@ -1710,14 +1722,6 @@ mod tests {
                         continue;
                     }
                     plateau_skipped += 1;
-                    for i in 0..=400 {
-                        let tp = a + (b - a) * (i as Real) / 400.0;
-                        assert!(
-                            g(tp).abs() >= far,
-                            "{pb:?} s {sg} on [{a}, {b}]: g({tp}) = {}",
-                            g(tp)
-                        );
-                    }
                     let at = |tp: Real| -> Point {
                         let (d, t, _, tr) = pb.head(sg, lim_a, tp);
                         let v1 = sg * (v_tau + lim_a * tp);
@@ -1730,11 +1734,8 @@ mod tests {
                             noise,
                         )
                     };
-                    let (tp, _, gt) = monotone_root(at, a, b, ga, gb);
-                    assert!(
-                        gt.abs() >= far,
-                        "{pb:?} s {sg}: root tp {tp} with residual {gt}"
-                    );
+                    let label = || format!("{pb:?} s {sg}, plateau time");
+                    assert_cell_far(&g, at, (a, b), (ga, gb), far, &label);
                 }
             }
         }
