@@ -867,6 +867,14 @@ fn monotone_runs(
 /// continue / turn switch, whose closed-form position is rounded: the cell of relative width
 /// `2e-9` around it holds the jump of `D` and is searched as one piece. Each root is tested
 /// against its closed-form residual before `check`.
+/// `D − Δp` from a closed form `(s·D, its rounding bound)` of the mirrored problem (`s = sf`),
+/// when its sign is clear of that bound; `None` sends the caller to the head profile.
+fn clear_of_rounding(closed: Option<(Real, Real)>, sf: Real, dp: Real) -> Option<Real> {
+    let (d, err) = closed?;
+    let g = sf * d - dp;
+    (g.abs() > err + 4.0 * Real::EPSILON * dp.abs()).then_some(g)
+}
+
 #[inline(never)]
 pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: bool, out: &mut F) {
     let l = pb.lim;
@@ -939,13 +947,11 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
             // `(D − Δp, T)` at a run end: the closed form where its sign is clear of its
             // rounding (then `T` is not needed: NaN), else the head profile.
             let value = |x: Real| {
-                if let Some((d, err)) = mirrored.turn_displacement(x, &full) {
-                    let g = sf * d - pb.dp;
-                    if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
-                        #[cfg(test)]
-                        tests::count(|w| w.turn_closed += 1);
-                        return (g, Real::NAN);
-                    }
+                if let Some(g) = clear_of_rounding(mirrored.turn_displacement(x, &full), sf, pb.dp)
+                {
+                    #[cfg(test)]
+                    tests::count(|w| w.turn_closed += 1);
+                    return (g, Real::NAN);
                 }
                 #[cfg(test)]
                 tests::count(|w| w.turn_head += 1);
@@ -992,13 +998,11 @@ pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: b
                 (d - pb.dp, t, slope, noise)
             };
             let value = |tp: Real| {
-                if let Some((d, err)) = mirrored.plateau_goes_on(sf * (v_tau + lim_a * tp), &full) {
-                    let g = sf * d - pb.dp;
-                    if g.abs() > err + 4.0 * Real::EPSILON * pb.dp.abs() {
-                        #[cfg(test)]
-                        tests::count(|w| w.plateau_closed += 1);
-                        return (g, Real::NAN);
-                    }
+                let closed = mirrored.plateau_goes_on(sf * (v_tau + lim_a * tp), &full);
+                if let Some(g) = clear_of_rounding(closed, sf, pb.dp) {
+                    #[cfg(test)]
+                    tests::count(|w| w.plateau_closed += 1);
+                    return (g, Real::NAN);
                 }
                 #[cfg(test)]
                 tests::count(|w| w.plateau_head += 1);
