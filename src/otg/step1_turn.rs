@@ -401,9 +401,8 @@ impl Mirrored {
             (2.0 * jm * v1 + k, (2.0 * jm * v1).abs() + k)
         } else {
             let u = u2.max(0.0).sqrt();
-            let k1 = jm * vf + 0.5 * (l * l - af * af);
-            let k0 = l * (jm * vf - 0.5 * af * af);
-            let lead = u * u * (u + 1.5 * l);
+            let [k0, k1, k2, _] = plateau_slope_cubic(l, af, jm, vf);
+            let lead = u * u * (u + k2);
             (lead + k1 * u + k0, lead + (k1 * u).abs() + k0.abs())
         };
         if sum.abs() > 1e-9 * size {
@@ -530,17 +529,12 @@ impl Mirrored {
         if (self.s * d_on - dp).abs() < far + err_on || (xa <= 0.0 && xb >= 0.0) {
             return false;
         }
-        let (a0, af, v0, vf, jm, m) = (self.a0, self.af, self.v0, self.vf, self.jm, self.big_m);
+        let m = self.big_m;
         let (ua, ub) = (xa * xa + self.c, xb * xb + self.c);
         if ua.min(ub) <= 0.0 || ua.max(ub) > m * m {
             return false;
         }
-        let w = a0 * a0 - 2.0 * jm * v0;
-        let (ys, ny) = quadratic_roots(
-            6.0,
-            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
-            2.0 * w * w,
-        );
+        let (ys, ny) = self.turn_stationary_squares();
         let (sq_lo, sq_hi) = ((xa * xa).min(xb * xb), (xa * xa).max(xb * xb));
         // Far wider than the rounding of the roots (`√ε` relative near a double root).
         let near = 1e-6 * sq_hi + Real::MIN_POSITIVE;
@@ -618,15 +612,9 @@ impl Mirrored {
         if ua <= 0.0 || ub > m * m || ua > ub {
             return false;
         }
-        let c = [
-            l * (jm * vf - 0.5 * af * af),
-            jm * vf + 0.5 * (l * l - af * af),
-            1.5 * l,
-            1.0,
-        ];
         let mut r = [0.0; 3];
         if cubic_roots_in(
-            &c,
+            &plateau_slope_cubic(l, af, jm, vf),
             ua.sqrt() * (1.0 - 1e-6),
             ub.sqrt() * (1.0 + 1e-6),
             &mut r,
@@ -651,12 +639,25 @@ impl Mirrored {
             Inner::Continue => 0.0,
             Inner::Turn => {
                 let u = (0.5 * (l * l + af * af) + jm * (v1 - vf)).max(0.0).sqrt();
-                let k1 = jm * vf + 0.5 * (l * l - af * af);
-                let k0 = l * (jm * vf - 0.5 * af * af);
-                (u * (u * (u + 1.5 * l) + k1) + k0) / (jm * u)
+                let [k0, k1, k2, _] = plateau_slope_cubic(l, af, jm, vf);
+                (u * (u * (u + k2) + k1) + k0) / (jm * u)
             }
             Inner::TurnPlateau => (l + m) * (2.0 * jm * v1 + l * l + l * m) / (2.0 * jm * m),
         }
+    }
+
+    /// The roots `y = x²` of the squared stationary-point equation of the turn without plateau
+    /// (`q(y) = 6y² + (14J·V0 + 2J·Vf − 7A0² − Af²)·y + 2·(A0² − 2J·V0)²`, see
+    /// [`Self::turn_points`]), with their count.
+    #[inline]
+    fn turn_stationary_squares(&self) -> ([Real; 2], usize) {
+        let (a0, af, v0, vf, jm) = (self.a0, self.af, self.v0, self.vf, self.jm);
+        let w = a0 * a0 - 2.0 * jm * v0;
+        quadratic_roots(
+            6.0,
+            14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
+            2.0 * w * w,
+        )
     }
 
     /// The points strictly inside `(x_lo, x_hi)` (mirrored turning accelerations) that split
@@ -716,13 +717,8 @@ impl Mirrored {
                 }
             }
         }
-        let w = a0 * a0 - 2.0 * jm * v0;
         let (ys, ny) = if turn_possible {
-            quadratic_roots(
-                6.0,
-                14.0 * jm * v0 + 2.0 * jm * vf - 7.0 * a0 * a0 - af * af,
-                2.0 * w * w,
-            )
+            self.turn_stationary_squares()
         } else {
             ([0.0; 2], 0)
         };
@@ -867,6 +863,20 @@ fn monotone_runs(
 /// continue / turn switch, whose closed-form position is rounded: the cell of relative width
 /// `2e-9` around it holds the jump of `D` and is searched as one piece. Each root is tested
 /// against its closed-form residual before `check`.
+/// The cubic in the inner peak `u` whose sign is that of `D`'s slope on the plateau range
+/// where the inner transition turns without plateau (`J·u·dD/dtp`, see
+/// [`Mirrored::plateau_slope`]), as coefficients `[k0, k1, k2, 1]` of `k0 + k1·u + k2·u² + u³`,
+/// for the mirrored plateau limit `L` and target `(Vf, Af)`.
+#[inline]
+fn plateau_slope_cubic(l: Real, af: Real, jm: Real, vf: Real) -> [Real; 4] {
+    [
+        l * (jm * vf - 0.5 * af * af),
+        jm * vf + 0.5 * (l * l - af * af),
+        1.5 * l,
+        1.0,
+    ]
+}
+
 /// `D − Δp` from a closed form `(s·D, its rounding bound)` of the mirrored problem (`s = sf`),
 /// when its sign is clear of that bound; `None` sends the caller to the head profile.
 fn clear_of_rounding(closed: Option<(Real, Real)>, sf: Real, dp: Real) -> Option<Real> {
@@ -1100,14 +1110,8 @@ fn plateau_splits(pb: &PositionProblem, s: Real, tp_end: Real, out: &mut [Real; 
     // Turning with a plateau: the zero of the linear slope.
     push(out, tp_of(-big_l * (big_l + big_m) / (2.0 * jm)));
     // Turning without plateau: the roots of the cubic in u on (0, M).
-    let c = [
-        big_l * (jm * vf - 0.5 * af * af),
-        jm * vf + 0.5 * (big_l * big_l - af * af),
-        1.5 * big_l,
-        1.0,
-    ];
     let mut r = [0.0; 3];
-    let nr = cubic_roots_in(&c, 0.0, big_m, &mut r);
+    let nr = cubic_roots_in(&plateau_slope_cubic(big_l, af, jm, vf), 0.0, big_m, &mut r);
     for &u in &r[..nr] {
         push(out, tp_of(v_of_u(u)));
     }
