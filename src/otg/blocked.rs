@@ -348,6 +348,7 @@ mod tests {
                 dp: pf[i] - pr.end().0,
                 lim,
                 p_tol: 1e-8,
+                optimum_only: false,
             }
         })
     }

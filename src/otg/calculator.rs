@@ -312,6 +312,9 @@ pub(crate) fn calculate<const N: usize>(
     let mut fallback: Option<FallbackKind> = None;
     let mut plans = [DofPlan::default(); N];
     let mut work = CalculationWork::default();
+    // One enabled DOF without a minimum duration always takes its own time-optimal profile.
+    let optimum_only =
+        inp.minimum_duration.is_none() && inp.enabled.iter().filter(|&&e| e).count() == 1;
 
     // Brake and step 1.
     for i in 0..N {
@@ -343,6 +346,7 @@ pub(crate) fn calculate<const N: usize>(
                 dp: inp.target_position[i] - pb_,
                 p_tol: TOL_P + 1e-12 * p0.abs().max(inp.target_position[i].abs()),
                 lim,
+                optimum_only,
             };
             d.problem = Some(pb);
             step1_into(&pb, &mut d.s1);

@@ -50,6 +50,11 @@ pub(crate) struct PositionProblem {
     pub lim: Limits,
     /// Final-position tolerance [unit]: 1e-8 plus 1e-12 of the position magnitudes.
     pub p_tol: Real,
+    /// Only the time-optimal profile can be used (the calculator's single enabled DOF without
+    /// a minimum duration: no synchronization, no step 2): step 1 may then leave out every
+    /// candidate it can show is not shorter than one it already has, and the ends of the
+    /// feasible duration ranges (needed only for blocked intervals) are not wanted.
+    pub optimum_only: bool,
 }
 
 /// Which family a candidate belongs to.
@@ -117,6 +122,7 @@ impl PositionProblem {
             af: -self.a0,
             dp: self.dp,
             p_tol: self.p_tol,
+            optimum_only: self.optimum_only,
             lim: Limits {
                 a_max: -l.a_min,
                 a_min: -l.a_max,
@@ -144,6 +150,7 @@ impl PositionProblem {
             dp: a(-3.0, 3.0),
             lim,
             p_tol: 1e-8,
+            optimum_only: false,
         }
     }
     /// Tests: a move of `dp` from rest to rest under `lim` (final tolerance 1e-8).
@@ -157,6 +164,7 @@ impl PositionProblem {
             dp,
             lim,
             p_tol: 1e-8,
+            optimum_only: false,
         }
     }
 
@@ -898,6 +906,7 @@ mod tests {
             dp: -24197.329745046067,
             lim,
             p_tol: 1e-8 + 1e-12 * 20295.816704965084,
+            optimum_only: false,
         };
         let s = step1(&pb).expect("step 1");
         let peaks = s.candidates[..s.count]

@@ -193,6 +193,7 @@ mod tests {
             dp: r.range([-2.0, 2.0]),
             p_tol: 1e-8,
             lim,
+            optimum_only: false,
         }
     }
 
