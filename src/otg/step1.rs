@@ -31,7 +31,7 @@ use super::profile::{Profile, integrate};
 use super::roots::brent;
 use super::roots::{cubic_roots_in, quadratic_roots};
 use super::step1_peak::PeakEval;
-use super::step1_turn::{turn_candidates, turns_add_nothing};
+use super::step1_turn::turn_families;
 use super::transition::{Transition, transition};
 use crate::Real;
 
@@ -789,9 +789,8 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
     }
 
     // Profiles whose acceleration turns without passing through zero.
-    if (pb.a0 != 0.0 || pb.af != 0.0) && !turns_add_nothing(pb, s) {
-        turn_candidates(pb, false, &mut |c| s.add(c));
-        turn_candidates(&pb.reversed(), true, &mut |c| s.add(c));
+    if pb.a0 != 0.0 || pb.af != 0.0 {
+        turn_families(pb, s, Step1::add);
     }
 
     if s.count == 0 {

@@ -1,17 +1,38 @@
 //! Step 1's head / tail families: profiles whose acceleration turns without crossing zero
-//! (a first jerk segment to a turning acceleration `a1`, a plateau there, then the
-//! time-optimal transition to the target; the tail family is its time reverse).
+//! (a first jerk segment from `a0` towards zero that turns at `a1` before reaching it, then
+//! the time-optimal transition to the target; the tail family is its time reverse).
+//!
+//! ## Which head profiles are new
+//! Mirrored so that the first segment rises (`x = s·a1`, see `Mirrored`), a head profile is
+//! the rise `A0 → x` (with a plateau at the limit `L` when `x = L`), then the time-optimal
+//! transition from `(v1, x)` to `(Vf, Af)`. That transition either goes on upward (then the
+//! whole profile is the whole problem's time-optimal transition, see `Mirrored::goes_on`) or
+//! turns: in [`transition`]'s terms it comes down to a trough `−ap` with
+//! `ap ≥ |max(−x, −Af)|` (the turn condition `Vf − v1 <` the direct change is `ap² ≥
+//! max(−x, −Af)²`), so the trough is at most `0` and at most `min(x, Af)`. For `x > 0` (and
+//! so on the plateau at `L > 0`) the trough is below zero whenever `Af > 0`, the only case
+//! with such a range: the middle segment crosses zero at some velocity `vp`, the part before
+//! it is the time-optimal transition `(v0, a0) → (vp, 0)` (jerk up, optional plateau at `L`,
+//! jerk down: that shape is the one [`transition`] picks) and the part after it the
+//! time-optimal transition `(vp, 0) → (vf, af)`. The profile is then the zero-cruise peak
+//! profile of `vp`, whose root the peak family of `step1.rs` isolates itself. So the head
+//! family of sign `s` adds something only for `x ≤ 0`, which needs `A0 = s·a0 < 0`: one
+//! range `a1 ∈ [a0, 0]` of the sign `s = −sign(a0)`, without a plateau at the limit; the tail
+//! family, by time reversal, one range of the sign `s = sign(af)`. Up to session 7 the range
+//! went on to `L` with a plateau range there whenever `s·af > 0`; 96 % of the valid roots
+//! found were these duplicates. Checked by `dropped_head_profiles_are_peak_profiles` (`D`
+//! and `T` there against [`PositionProblem::eval`] at `vp`, the trough's sign) and
+//! `roots_of_the_dropped_ranges_are_peak_candidates` (every sign change of a dense grid
+//! there whose root passes `check` has a step-1 candidate of its duration).
 //!
 //! ## Exact root isolation
-//! Mirrored so that the first segment rises (`x = s·a1`, see `Mirrored`), the displacement
-//! `D(x)` of the head profile without plateau is smooth between changes of the inner
-//! transition's shape, and on each shape it has a closed form:
+//! On `[A0, 0]` the displacement `D(x)` of the head profile is smooth between changes of the
+//! inner transition's shape, and on each shape it has a closed form:
 //! - the transition *goes on* upward: the profile is that of a later `x`, `D` is constant:
 //!   with the first segment the inner transition is the one rising transition from `(V0, A0)`
 //!   to `(Vf, Af)`, so `D` and `T` are those of the whole problem's time-optimal transition
-//!   (when it rises; the same on the plateau range), which is also the head profile at
-//!   `a1 = a0` (no first segment);
-//! - it *turns* to a peak `−u`, `u = √(x² + c)`: `D = P0(x) + P1(x)·u` with cubic `P0` and
+//!   (when it rises), which is also the head profile at `a1 = a0` (no first segment);
+//! - it *turns* to a trough `−u`, `u = √(x² + c)`: `D = P0(x) + P1(x)·u` with cubic `P0` and
 //!   quadratic `P1`, so `D' = N0/u + N1`; the zeros of `D'` are roots of
 //!   `N0² − N1²·u² = −c/(2J⁴)·q(x²)` with `q` quadratic (the factor `c` divides out);
 //! - it turns to a *plateau* at the far limit: `D` is a quartic in `x` with
@@ -22,41 +43,55 @@
 //! range into pieces on which `D` is monotone: that is the proof that each piece holds at most
 //! one root, and exactly one where `D − Δp` changes sign (checked by the dense-grid tests
 //! `turn_points_split_the_turning_range_into_monotone_pieces` and
-//! `every_checked_sign_change_of_the_turn_range_is_a_candidate`). The plateau time at the limit
-//! is split the same way by `plateau_splits`. Consecutive pieces of one direction form one
-//! run, as in the peak family of `step1.rs`; only run ends are evaluated, by the closed form
-//! where its sign is clear of its rounding bound (the head profile otherwise), and each root
-//! is found by a bracketed Newton on the closed-form slope (`monotone_root`). No grid, no
-//! Brent.
+//! `every_checked_sign_change_of_the_turn_range_is_a_candidate`). Consecutive pieces of one
+//! direction form one run, as in the peak family of `step1.rs`; only run ends are evaluated,
+//! by the closed form where its sign is clear of its rounding bound (the head profile
+//! otherwise), and each root is found by a bracketed Newton on the closed-form slope
+//! (`monotone_root`). No grid, no Brent.
 //!
 //! What the proof does not cover: the closed-form switch position is rounded, so the cell of
 //! relative width `2e-9` around it (where `D` may jump) is searched as one piece; and where the
 //! switch condition holds identically (`c = 0` with `x < Af`, the transition exactly at the
 //! boundary between going on and turning) the shape is decided by rounding point by point.
 //! A sign change across such a cell is searched (bisection down to the jump, about 25 head
-//! profiles) unless the closed forms show that no point of the cell comes within twice the
-//! tolerance of `Δp` (`Mirrored::cell_has_no_root`, `Mirrored::plateau_cell_has_no_root`):
-//! then the search could only end on the jump, with a residual `turn_candidates` drops.
+//! profiles), and a root that misses `Δp` by twice the tolerance is dropped before `check`.
+//! (Session 7's test for cells that provably hold no such root, `cell_has_no_root`, never
+//! fired on the range `[A0, 0]`: its jump cells were those of the dropped ranges.)
+//!
+//! ## Only the optimum wanted
+//! With [`PositionProblem::optimum_only`] a family is searched only when one of its profiles
+//! could be shorter than the best candidate so far (`turn_families`). Every root of the head
+//! family of sign `s` is the whole problem's transition (when `D` of that one is within twice
+//! the tolerance of `Δp`: its duration is a lower bound of every candidate's, never skipped)
+//! or a turning profile on `[A0, 0]`: there the mirrored acceleration is `≤ 0` up to the last
+//! segment, which rises to `Af`, so the mirrored velocity falls from `V0` and at most rises
+//! again to `Vf` at the end: it stays `≤ max(V0, Vf)`, and the mirrored displacement
+//! `s·Δp ± tol` is at most `T·max(V0, Vf)`. With `Af ≤ 0` the velocity is monotone, and it
+//! also stays `≥ min(V0, Vf)`. A family whose bound `T ≥ (s·Δp − tol) / max(V0, Vf)` (or the
+//! one from below) is at least the best duration (with a relative margin of `1e-9`, far above
+//! the rounding of either duration), or which cannot reach `Δp` at all, holds no candidate
+//! that could be the optimum, and the best duration is bit-identical without it (tested by
+//! `optimum_only_gives_the_same_best_duration`).
 //!
 //! ## How often each path runs
 //! Counted by `closed_form_run_ends_mostly_need_no_head_profile` on 20 000 problems of each
 //! kind (`random`: `PositionProblem::random`; `wide` and `near_degenerate`: drawn like those
-//! families of `tests/otg_families.rs`): turning-range run ends by the closed form / by the
-//! head profile 37 909 / 229 (random), 7 720 / 42 (wide), 212 / 0 (near-degenerate); before the
-//! closed form of the shape that goes on, 37 % of them needed the head profile. Plateau-range
-//! run ends have a closed form only where the transition goes on (728 of 18 017, random).
-//! Roots passed to `check`: 9 553, of which 9 151 valid (random); 1 061 and 978 (wide); roots
-//! dropped before `check` for a residual of at least twice the tolerance (jumps of `D`): 592
-//! (random, 933 before the cell test), 78 (wide). `turns_add_nothing` skips both families in
-//! 7 709 of 19 938 calls (random) and 9 590 of 12 889 (wide). Of the head / tail candidates
-//! kept, 8 782 of 9 151 (random) and 939 of 978 (wide) have the duration of another family's
-//! candidate (the same motion found twice); 343 and 35 are profiles of their own and shorter
-//! than every other candidate, 26 and 4 of their own and longer.
+//! families of `tests/otg_families.rs`): ranges searched 24 458 (random), 4 862 (wide), 72
+//! (near-degenerate); run ends by the closed form / by the head profile 7 991 / 228, 2 396 /
+//! 42, 63 / 0; bracketed Newton runs 423, 45, 0; roots dropped before `check` for a residual
+//! of at least twice the tolerance (jumps of `D`) 46, 6, 0; roots passed to `check` 377, 39,
+//! 0, of which valid 369, 39, 0. None of the valid ones has the duration of another family's
+//! candidate; 343 (random) and 35 (wide) are shorter than every other candidate. Session 7,
+//! with the dropped ranges: 9 553 roots checked (random), 9 151 valid, 8 782 of them
+//! duplicates; 10 145 Newton runs. `turns_add_nothing` skips both families in 7 709 of
+//! 19 938 calls (random) and 9 590 of 12 889 (wide). With `optimum_only` the duration bound
+//! skips 17 092 of 48 628 families (random), 4 579 of 9 773 (wide) and 99 of 120
+//! (near-degenerate) (`optimum_only_gives_the_same_best_duration`, 40 000 problems each).
 
 use super::profile::integrate;
 #[cfg(test)]
 use super::roots::brent;
-use super::roots::{Point, cubic_roots_in, monotone_root, quadratic_roots};
+use super::roots::{Point, monotone_root, quadratic_roots};
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
 use super::transition::{Transition, transition};
 use crate::Real;
@@ -182,42 +217,99 @@ fn turns_add_nothing_inner(pb: &PositionProblem, s: &Step1) -> bool {
     if vf != 0.0 || pb.af != 0.0 || s.count == 0 {
         return false;
     }
+    dp.abs() - tol >= v0.abs().max(vf.abs()) * best_duration(s) * (1.0 + 1e-9)
+}
+
+/// The sign `s` of the head family of `pb` (`−sign(a0)`: the first segment runs from `a0`
+/// towards zero and turns at `a1 ∈ [a0, 0]`, see the module doc); `None` when `a0 = 0`.
+#[inline]
+fn turn_sign(pb: &PositionProblem) -> Option<Real> {
+    if pb.a0 < 0.0 {
+        Some(1.0)
+    } else if pb.a0 > 0.0 {
+        Some(-1.0)
+    } else {
+        None
+    }
+}
+
+/// The head and tail families of `pb` into `s` (`add` is `Step1::add`), each searched only
+/// where it can add a candidate: not at all when [`turns_add_nothing`] shows it, and with
+/// [`PositionProblem::optimum_only`] not when its duration bound (module doc, "Only the
+/// optimum wanted") is at least the best duration so far. Kept out of line, so that a
+/// profile shows the families' whole cost in one function.
+#[inline(never)]
+pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut Step1, Candidate)) {
+    if turns_add_nothing(pb, s) {
+        return;
+    }
+    let l = pb.lim;
+    let full = (pb.a0 != 0.0 || pb.optimum_only)
+        .then(|| transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max));
+    // With only the optimum wanted: whether the family of sign `sg` cannot beat the best so
+    // far (the whole problem's transition far from `Δp`, so that every root is a turning
+    // profile, and its bound at least the best duration).
+    let cannot_win = |s: &Step1, sg: Real| {
+        if !pb.optimum_only {
+            return false;
+        }
+        let far = full.is_some_and(|f| (f.displacement - pb.dp).abs() >= 1.5 * pb.p_tol);
+        let skip = far && turn_bound(pb, sg) >= best_duration(s) * (1.0 + 1e-9);
+        #[cfg(test)]
+        tests::count(|w| {
+            w.bound_tests += 1;
+            w.bound_skips += usize::from(skip);
+        });
+        skip
+    };
+    if let Some(sg) = turn_sign(pb)
+        && !cannot_win(s, sg)
+    {
+        turn_candidates(pb, false, full.as_ref(), &mut |c| add(s, c));
+    }
+    let rev = pb.reversed();
+    if let Some(sg) = turn_sign(&rev)
+        && !cannot_win(s, sg)
+    {
+        turn_candidates(&rev, true, None, &mut |c| add(s, c));
+    }
+}
+
+/// The shortest candidate duration of `s` so far (infinite when it has none).
+#[inline]
+fn best_duration(s: &Step1) -> Real {
     let mut best = Real::INFINITY;
     for c in &s.candidates[..s.count] {
         best = best.min(c.duration);
     }
-    dp.abs() - tol >= v0.abs().max(vf.abs()) * best * (1.0 + 1e-9)
+    best
 }
 
-/// The parameter ranges of the head family of sign `s` (±1): `a1` from `a0` to the returned
-/// `hi` without plateau, then (only when `hi` is the acceleration limit) the plateau time at
-/// the limit in `[0, tp_end]` (`tp_end ≤ 0`: no plateau range). `None`: no such profile.
-///
-/// The shape `s, −s, s` with turning accelerations `a1`, `a2` is already in the peak family
-/// when the middle segment crosses zero; otherwise `a1` lies on the far side of zero from the
-/// limit (needs `s·a0 < 0`) or `a2` on the near side (needs `s·af > 0`).
-fn turn_ranges(pb: &PositionProblem, s: Real) -> Option<((Real, Real), Real)> {
-    let l = &pb.lim;
-    let lim_a = if s > 0.0 { l.a_max } else { l.a_min };
-    let (a0s, afs) = (s * pb.a0, s * pb.af);
-    if !(a0s < 0.0 || afs > 0.0) {
-        return None;
+/// A lower bound of the duration of every turning head profile of sign `sg` of `pb` (or of
+/// the tail family of the reversed problem, whose mirrored velocities are the same pair)
+/// that ends within twice the tolerance of `Δp`; infinite when none can (module doc, "Only
+/// the optimum wanted"). The mirrored velocity stays `≤ max(V0, Vf)`, and `≥ min(V0, Vf)`
+/// when the acceleration keeps its sign (`a0·af ≥ 0`).
+#[inline]
+fn turn_bound(pb: &PositionProblem, sg: Real) -> Real {
+    let tol = 2.0 * pb.p_tol;
+    let (v0, vf, d) = (sg * pb.v0, sg * pb.vf, sg * pb.dp);
+    let (hi, lo) = (v0.max(vf), v0.min(vf));
+    if d > tol {
+        if hi <= 0.0 {
+            Real::INFINITY
+        } else {
+            (d - tol) / hi
+        }
+    } else if d < -tol && pb.a0 * pb.af >= 0.0 {
+        if lo >= 0.0 {
+            Real::INFINITY
+        } else {
+            (d + tol) / lo
+        }
+    } else {
+        0.0
     }
-    let hi = if afs > 0.0 { lim_a } else { 0.0 };
-    if afs <= 0.0 {
-        return Some(((pb.a0, hi), 0.0));
-    }
-    // The plateau ends where the velocity would leave its limit.
-    let (_, v1, _) = integrate(
-        0.0,
-        pb.v0,
-        pb.a0,
-        s * l.j_max,
-        (s * (lim_a - pb.a0) / l.j_max).max(0.0),
-    );
-    let v_lim = if s > 0.0 { l.v_max } else { l.v_min };
-    let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
-    Some(((pb.a0, hi), tp_end))
 }
 
 /// The head family of sign `s` mirrored so that its first segment rises: start `(V0, A0)`
@@ -377,41 +469,6 @@ impl Mirrored {
         }
     }
 
-    /// The direction of `D − Δp` in `tp` on the piece `(ta, tb)` between consecutive points
-    /// of [`plateau_splits`] (the plateau at `L` ending at the mirrored velocity
-    /// `v_tau + L·tp`), as [`Self::direction`] does for the turning range.
-    #[inline]
-    fn plateau_direction(&self, v_tau: Real, ta: Real, tb: Real) -> Real {
-        if tb - ta <= 1e-8 * ta.abs().max(tb.abs()) + 1e-11 {
-            return 0.0;
-        }
-        let (l, m, af, jm, vf) = (self.big_l, self.big_m, self.af, self.jm, self.vf);
-        let v1 = v_tau + l * 0.5 * (ta + tb);
-        let direct = (l + af) * 0.5 * (af - l).abs() / jm;
-        let margin = vf - v1 - direct;
-        if margin.abs() <= 1e-9 * (vf.abs() + v1.abs() + direct.abs()) {
-            return 0.0;
-        }
-        if margin > 0.0 {
-            return FLAT;
-        }
-        let u2 = 0.5 * (l * l + af * af) + jm * (v1 - vf);
-        let (sum, size) = if u2 > m * m {
-            let k = l * l + l * m;
-            (2.0 * jm * v1 + k, (2.0 * jm * v1).abs() + k)
-        } else {
-            let u = u2.max(0.0).sqrt();
-            let [k0, k1, k2, _] = plateau_slope_cubic(l, af, jm, vf);
-            let lead = u * u * (u + k2);
-            (lead + k1 * u + k0, lead + (k1 * u).abs() + k0.abs())
-        };
-        if sum.abs() > 1e-9 * size {
-            self.s * sign_of(sum)
-        } else {
-            0.0
-        }
-    }
-
     /// `D` (mirrored) with a bound of its rounding where the inner transition clearly goes
     /// on (the caller has checked its switch margin), from `full`, the time-optimal
     /// transition `(v0, a0) → (vf, af)` of the whole problem; `None` when `full` turns the
@@ -506,143 +563,6 @@ impl Mirrored {
                 * (inv_j2 / 3.0);
             let p1 = (2.0 * x * x - a0 * a0 - af * af + 2.0 * jm * (v0 + vf)) * (0.5 * inv_j2);
             (p0 + p1 * u, 1e-12 * size)
-        }
-    }
-
-    /// Whether `g = D − Δp` (original coordinates, `dp` = Δp) provably has no point within
-    /// the residual bound `far` (twice the position tolerance) on `[xa, xb]`, a piece of unknown
-    /// direction such as the cell around the continue / turn switch: then a bracketed search
-    /// there could only end on a jump of `D` with a residual of at least `far`, which
-    /// `turn_candidates` drops, and it is skipped.
-    ///
-    /// Shown when every point of the piece either goes on (`D` is `full`'s, see
-    /// [`Self::goes_on`]) or turns without plateau, and both values stay at least `far` plus
-    /// their rounding from `Δp`: `full`'s (it turns the way of `s`), and the turning closed
-    /// form `P0 + P1·u` on the whole piece: `u² = x² + c > 0` and `x² + c ≤ M²` at both ends
-    /// (the piece does not contain `x = 0`, so `x²` is monotone on it), no root of the
-    /// squared stationary-point equation of [`Self::turn_points`] in it (so the closed form
-    /// is monotone there), and its values at both ends on the same side of `Δp`.
-    fn cell_has_no_root(&self, xa: Real, xb: Real, full: &Transition, dp: Real, far: Real) -> bool {
-        let Some((d_on, err_on)) = self.goes_on(full) else {
-            return false;
-        };
-        if (self.s * d_on - dp).abs() < far + err_on || (xa <= 0.0 && xb >= 0.0) {
-            return false;
-        }
-        let m = self.big_m;
-        let (ua, ub) = (xa * xa + self.c, xb * xb + self.c);
-        if ua.min(ub) <= 0.0 || ua.max(ub) > m * m {
-            return false;
-        }
-        let (ys, ny) = self.turn_stationary_squares();
-        let (sq_lo, sq_hi) = ((xa * xa).min(xb * xb), (xa * xa).max(xb * xb));
-        // Far wider than the rounding of the roots (`√ε` relative near a double root).
-        let near = 1e-6 * sq_hi + Real::MIN_POSITIVE;
-        if ys[..ny]
-            .iter()
-            .any(|&y| y >= sq_lo - near && y <= sq_hi + near)
-        {
-            return false;
-        }
-        let (da, ea) = self.turning_formula(xa);
-        let (db, eb) = self.turning_formula(xb);
-        let (ga, gb) = (self.s * da - dp, self.s * db - dp);
-        ga.abs() >= far + ea && gb.abs() >= far + eb && (ga < 0.0) == (gb < 0.0)
-    }
-
-    /// `D` (mirrored) with a bound of its rounding at the plateau time where the plateau at
-    /// `L` ends at the mirrored velocity `v1`, where the inner transition clearly goes on
-    /// (it extends the plateau; see [`Self::goes_on`]); `None` elsewhere.
-    #[inline]
-    fn plateau_goes_on(&self, v1: Real, full: &Transition) -> Option<(Real, Real)> {
-        let (l, af) = (self.big_l, self.af);
-        let direct = (l + af) * 0.5 * (af - l).abs() / self.jm;
-        let margin = self.vf - v1 - direct;
-        if margin > 1e-12 * (self.vf.abs() + v1.abs() + direct.abs()) {
-            self.goes_on(full)
-        } else {
-            None
-        }
-    }
-
-    /// `D` (mirrored) at plateau time `tp` of the turning shape without plateau at `−M`, with
-    /// a bound of its rounding, whatever shape the transition takes there (the formula
-    /// continued): the plateau at `L` starts at `(p_tau, v_tau)` (mirrored) and ends at `v1 =
-    /// v_tau + L·tp`; the transition turns down to `−u`, `u² = (L² + Af²)/2 + J·(v1 − Vf)`, in
-    /// `t0 = (L + u)/J` and comes up to `Af` in `t2 = (u + Af)/J`; a segment of jerk `j` and
-    /// duration `τ` from velocity `v` to `v'` moves `τ·(v + v')/2 − j·τ³/12`.
-    #[inline]
-    fn plateau_turn_formula(&self, (p_tau, v_tau): (Real, Real), tp: Real) -> (Real, Real) {
-        let (l, af, jm, vf) = (self.big_l, self.af, self.jm, self.vf);
-        let v1 = v_tau + l * tp;
-        let p1 = p_tau + tp * (v_tau + 0.5 * l * tp);
-        let u = (0.5 * (l * l + af * af) + jm * (v1 - vf)).max(0.0).sqrt();
-        let (t0, t2) = ((l + u) / jm, (u + af) / jm);
-        let vm = v1 + l * t0 - 0.5 * jm * t0 * t0;
-        let x = 0.5 * (t0 * (v1 + vm) + t2 * (vm + vf)) + jm * (t0 * t0 * t0 - t2 * t2 * t2) / 12.0;
-        let a = l.max(self.big_m).max(af.abs()).max(self.a0.abs());
-        let t = tp + t0 + t2.abs();
-        let size = t * (v_tau.abs() + v1.abs() + vm.abs() + vf.abs() + a * t) + p_tau.abs();
-        (p1 + x, 1e-11 * size)
-    }
-
-    /// [`Self::cell_has_no_root`] for a piece `[ta, tb]` of the plateau range (the plateau at
-    /// `L` from `(p_tau, v_tau)`, mirrored): every point of it goes on (`D` is `full`'s) or
-    /// turns without plateau (`D` from [`Self::plateau_turn_formula`]), and both stay at least
-    /// `far` plus their rounding from `Δp`: `0 < u² ≤ M²` at both ends (`u²` rises with `tp`),
-    /// no root of the slope's cubic in `u` (see [`plateau_splits`]) between them, and the
-    /// formula's values at both ends on the same side of `Δp`.
-    fn plateau_cell_has_no_root(
-        &self,
-        start: (Real, Real),
-        (ta, tb): (Real, Real),
-        full: &Transition,
-        dp: Real,
-        far: Real,
-    ) -> bool {
-        let Some((d_on, err_on)) = self.goes_on(full) else {
-            return false;
-        };
-        if (self.s * d_on - dp).abs() < far + err_on {
-            return false;
-        }
-        let (l, af, jm, vf, m) = (self.big_l, self.af, self.jm, self.vf, self.big_m);
-        let u2 = |tp: Real| 0.5 * (l * l + af * af) + jm * (start.1 + l * tp - vf);
-        let (ua, ub) = (u2(ta), u2(tb));
-        if ua <= 0.0 || ub > m * m || ua > ub {
-            return false;
-        }
-        let mut r = [0.0; 3];
-        if cubic_roots_in(
-            &plateau_slope_cubic(l, af, jm, vf),
-            ua.sqrt() * (1.0 - 1e-6),
-            ub.sqrt() * (1.0 + 1e-6),
-            &mut r,
-        ) > 0
-        {
-            return false;
-        }
-        let (da, ea) = self.plateau_turn_formula(start, ta);
-        let (db, eb) = self.plateau_turn_formula(start, tb);
-        let (ga, gb) = (self.s * da - dp, self.s * db - dp);
-        ga.abs() >= far + ea && gb.abs() >= far + eb && (ga < 0.0) == (gb < 0.0)
-    }
-
-    /// `dD_m/dtp` on the plateau at `L` for the shape `shape`, where the plateau ends at the
-    /// (mirrored) velocity `v1`: turning without plateau (peak `u`,
-    /// `u² = (L² + Af²)/2 + J·(v1 − Vf)`), `J·u·dD/dtp = u³ + 3L/2·u² + (J·Vf + L²/2 −
-    /// Af²/2)·u + L·(J·Vf − Af²/2)`; with a plateau at `−M`, `(L + M)·(2J·v1 + L² + L·M)/(2J·M)`.
-    #[inline]
-    fn plateau_slope(&self, shape: Inner, v1: Real) -> Real {
-        let (l, m, af, jm, vf) = (self.big_l, self.big_m, self.af, self.jm, self.vf);
-        match shape {
-            Inner::Continue => 0.0,
-            Inner::Turn => {
-                let u = (0.5 * (l * l + af * af) + jm * (v1 - vf)).max(0.0).sqrt();
-                let [k0, k1, k2, _] = plateau_slope_cubic(l, af, jm, vf);
-                (u * (u * (u + k2) + k1) + k0) / (jm * u)
-            }
-            Inner::TurnPlateau => (l + m) * (2.0 * jm * v1 + l * l + l * m) / (2.0 * jm * m),
         }
     }
 
@@ -776,34 +696,29 @@ fn sign_of(x: Real) -> Real {
 }
 
 /// The roots of `g = D − Δp` on `[x_lo, x_hi]`, split at the ascending points `pts` into
-/// monotone pieces, each passed to `add` as `(x, T, g)`; returns `g(x_hi)` (NaN when it was
-/// not evaluated: only when `need_hi` is false).
+/// monotone pieces, each passed to `add` as `(x, T, g)`.
 ///
 /// As in step 1's peak family: consecutive pieces of one direction (`direction(xa, xb)`:
 /// `±1`, [`FLAT`] joins either, `0` unknown) form one run with at most one root, and only the
 /// ends of the runs are evaluated (`value`: `(g, T)`). A run on which `g` moves away from zero
 /// (or stays) holds no root and keeps the sign, so its right end is evaluated only when a
 /// later run needs it for a bracket. Each run with a sign change holds exactly one root, found
-/// by [`monotone_root`] (`point`: `g` with its slope), unless the piece is of unknown
-/// direction and `no_root(xa, xb)` shows that it holds no root (a jump of `D`). The left end's
-/// root (`g_lo = 0`) is the caller's.
+/// by [`monotone_root`] (`point`: `g` with its slope). The left end's root (`g_lo = 0`) is the caller's.
 #[allow(clippy::too_many_arguments)]
 fn monotone_runs(
     (x_lo, x_hi): (Real, Real),
     pts: &[Real],
     g_lo: Real,
-    need_hi: bool,
     direction: impl Fn(Real, Real) -> Real,
     value: impl Fn(Real) -> (Real, Real),
     point: impl Fn(Real) -> Point,
-    no_root: impl Fn(Real, Real) -> bool,
     mut add: impl FnMut(Real, Real, Real),
-) -> Real {
+) {
     // The left end of the next run: `(x, g or NaN when not evaluated, sign of g)`.
     let mut at = (x_lo, g_lo, sign_of(g_lo));
     let mut step = |at: &mut (Real, Real, Real), xb: Real, dir: Real| {
         let (xa, ga, sa) = *at;
-        if (xb != x_hi || !need_hi) && (dir == FLAT || sa * dir > 0.0) {
+        if dir == FLAT || sa * dir > 0.0 {
             *at = (xb, Real::NAN, sa);
             return;
         }
@@ -812,7 +727,7 @@ fn monotone_runs(
             add(xb, tb, gb);
         } else if sa * gb < 0.0 {
             let ga = if ga.is_nan() { value(xa).0 } else { ga };
-            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) && !(dir == 0.0 && no_root(xa, xb)) {
+            if ga != 0.0 && (ga < 0.0) != (gb < 0.0) {
                 #[cfg(test)]
                 tests::count(|w| w.newton += 1);
                 let (x, t, g) = monotone_root(&point, xa, xb, ga, gb);
@@ -848,33 +763,6 @@ fn monotone_runs(
     if let Some((rd, re)) = run {
         step(&mut at, re, rd);
     }
-    at.1
-}
-
-/// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
-/// candidates of the original), each root isolated exactly.
-///
-/// The turning acceleration `a1` (no plateau) is split into monotone pieces of `D` in closed
-/// form ([`Mirrored::turn_points`]: the changes of the inner transition's shape and the
-/// stationary points of `D` on each shape, roots of quadratics); the plateau time at the
-/// limit likewise ([`plateau_splits`]). `D` is evaluated at the ends of the pieces only, and
-/// every piece with a sign change of `D − Δp` holds exactly one root, found by one bracketed
-/// Newton on the closed-form slope ([`monotone_root`]). The one gap in the proof is the
-/// continue / turn switch, whose closed-form position is rounded: the cell of relative width
-/// `2e-9` around it holds the jump of `D` and is searched as one piece. Each root is tested
-/// against its closed-form residual before `check`.
-/// The cubic in the inner peak `u` whose sign is that of `D`'s slope on the plateau range
-/// where the inner transition turns without plateau (`J·u·dD/dtp`, see
-/// [`Mirrored::plateau_slope`]), as coefficients `[k0, k1, k2, 1]` of `k0 + k1·u + k2·u² + u³`,
-/// for the mirrored plateau limit `L` and target `(Vf, Af)`.
-#[inline]
-fn plateau_slope_cubic(l: Real, af: Real, jm: Real, vf: Real) -> [Real; 4] {
-    [
-        l * (jm * vf - 0.5 * af * af),
-        jm * vf + 0.5 * (l * l - af * af),
-        1.5 * l,
-        1.0,
-    ]
 }
 
 /// `D − Δp` from a closed form `(s·D, its rounding bound)` of the mirrored problem (`s = sf`),
@@ -885,245 +773,113 @@ fn clear_of_rounding(closed: Option<(Real, Real)>, sf: Real, dp: Real) -> Option
     (g.abs() > err + 4.0 * Real::EPSILON * dp.abs()).then_some(g)
 }
 
+/// Head-family candidates of `pb` (or, with `tail`, of the reversed problem, stored as tail
+/// candidates of the original), each root isolated exactly; `full` is the time-optimal
+/// transition `(v0, a0) → (vf, af)` of `pb` when the caller has it.
+///
+/// The turning acceleration `a1 ∈ [a0, 0]` (the one range of the family, see the module doc)
+/// is split into monotone pieces of `D` in closed form ([`Mirrored::turn_points`]: the
+/// changes of the inner transition's shape and the stationary points of `D` on each shape,
+/// roots of quadratics). `D` is evaluated at the ends of the runs of pieces only, and every
+/// run with a sign change of `D − Δp` holds exactly one root, found by one bracketed Newton
+/// on the closed-form slope ([`monotone_root`]). The one gap in the proof is the continue /
+/// turn switch, whose closed-form position is rounded: the cell of relative width `2e-9`
+/// around it holds the jump of `D` and is searched as one piece. Each root is tested against
+/// its closed-form residual before `check`.
 #[inline(never)]
-pub(super) fn turn_candidates<F: FnMut(Candidate)>(pb: &PositionProblem, tail: bool, out: &mut F) {
+pub(super) fn turn_candidates<F: FnMut(Candidate)>(
+    pb: &PositionProblem,
+    tail: bool,
+    full: Option<&Transition>,
+    out: &mut F,
+) {
+    let Some(sf) = turn_sign(pb) else {
+        return;
+    };
     let l = pb.lim;
+    let s: i8 = if sf > 0.0 { 1 } else { -1 };
     let orig = if tail { pb.reversed() } else { *pb };
+    let fam = if tail {
+        Family::Tail(s)
+    } else {
+        Family::Head(s)
+    };
     // The time-optimal transition of the whole problem: the head profile at `a1 = a0`, and
     // wherever the inner transition goes on (see [`Mirrored::goes_on`]).
-    let mut full_cell: Option<Transition> = None;
+    let full = match full {
+        Some(f) => *f,
+        None => transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max),
+    };
     #[cfg(test)]
-    tests::count(|w| w.calls += 1);
-    for s in [1i8, -1] {
-        let sf = Real::from(s);
-        let Some(((lo, hi), tp_end)) = turn_ranges(pb, sf) else {
-            continue;
+    tests::count(|w| {
+        w.calls += 1;
+        w.ranges += 1;
+    });
+    let mirrored = Mirrored::new(pb, sf);
+    // A root `a1` with its duration and residual.
+    let mut add = |a1: Real, t: Real, g: Real| {
+        // Closed-form end test first: `D` is the profile's end position up to rounding far
+        // below the tolerance, so a root that misses `Δp` by twice the tolerance (a sign
+        // change across a jump of `D`) fails `check` anyway; skip the Profile.
+        if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
+            #[cfg(test)]
+            tests::count(|w| w.far_roots += 1);
+            return;
+        }
+        let c = Candidate {
+            family: fam,
+            vp: a1,
+            tc: 0.0,
+            duration: t,
         };
-        let lim_a = if s > 0 { l.a_max } else { l.a_min };
-        let fam = if tail {
-            Family::Tail(s)
-        } else {
-            Family::Head(s)
-        };
-        let mirrored = Mirrored::new(pb, sf);
-        let full = *full_cell.get_or_insert_with(|| {
-            transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max)
+        let valid = check(&orig, &c);
+        #[cfg(test)]
+        tests::count(|w| {
+            w.checked += 1;
+            w.valid += usize::from(valid);
         });
-        // A root `(a1, tp)` with its duration and residual.
-        let mut add = |a1: Real, tp: Real, t: Real, g: Real| {
-            // Closed-form end test first: `D` is the profile's end position up to rounding
-            // far below the tolerance, so a root that misses `Δp` by twice the tolerance (a
-            // sign change across a jump of `D`) fails `check` anyway; skip the Profile.
-            if g.is_nan() || g.abs() >= 2.0 * pb.p_tol {
-                #[cfg(test)]
-                tests::count(|w| {
-                    w.far_roots += 1;
-                    w.far_plateau += usize::from(tp != 0.0);
-                });
-                return;
-            }
-            let c = Candidate {
-                family: fam,
-                vp: a1,
-                tc: tp,
-                duration: t,
-            };
-            let valid = check(&orig, &c);
-            #[cfg(test)]
-            tests::count(|w| {
-                w.checked += 1;
-                w.valid += usize::from(valid);
-            });
-            if valid {
-                out(c);
-            }
-        };
-        // `(g, T, dg/dx, rounding)` at the mirrored turning acceleration `x`, no plateau.
-        let at_turn = |x: Real| -> Point {
-            let (d, t, _, tr) = pb.head(sf, sf * x, 0.0);
-            let slope = sf * mirrored.turn_slope(Inner::of(&tr, sf), x);
-            let noise =
-                Real::EPSILON * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
-            (d - pb.dp, t, slope, noise)
-        };
-        // D − Δp at `a1 = hi` without plateau, the start of the plateau range below.
-        let mut at_hi: Option<Real> = None;
-        if (hi - lo) * sf > 0.0 {
-            let (x_lo, x_hi) = (sf * lo, sf * hi);
-            let mut pts = [0.0; 10];
-            let n = mirrored.turn_points(x_lo, x_hi, &mut pts);
-            #[cfg(test)]
-            tests::count(|w| w.ranges += 1);
-            // `(D − Δp, T)` at a run end: the closed form where its sign is clear of its
-            // rounding (then `T` is not needed: NaN), else the head profile.
-            let value = |x: Real| {
-                if let Some(g) = clear_of_rounding(mirrored.turn_displacement(x, &full), sf, pb.dp)
-                {
-                    #[cfg(test)]
-                    tests::count(|w| w.turn_closed += 1);
-                    return (g, Real::NAN);
-                }
-                #[cfg(test)]
-                tests::count(|w| w.turn_head += 1);
-                let (d, t, _, _) = pb.head(sf, sf * x, 0.0);
-                (d - pb.dp, t)
-            };
-            // At `a1 = a0` the head profile is `full` (no first segment): the same numbers.
-            let (g_lo, t_lo) = (full.displacement - pb.dp, full.duration);
-            if g_lo == 0.0 {
-                add(sf * x_lo, 0.0, t_lo, g_lo);
-            }
-            at_hi = Some(monotone_runs(
-                (x_lo, x_hi),
-                &pts[..n],
-                g_lo,
-                tp_end > 0.0,
-                |xa, xb| mirrored.direction(xa, xb),
-                value,
-                at_turn,
-                |xa, xb| {
-                    let skip = mirrored.cell_has_no_root(xa, xb, &full, pb.dp, 2.0 * pb.p_tol);
-                    #[cfg(test)]
-                    tests::count(|w| w.cells_skipped += usize::from(skip));
-                    skip
-                },
-                |x, t, g| add(sf * x, 0.0, t, g),
-            ));
+        if valid {
+            out(c);
         }
-        // Plateau at the limit, up to where the velocity would leave its limit.
-        if tp_end > 0.0 {
-            let (p_tau, v_tau, _) = integrate(
-                0.0,
-                pb.v0,
-                pb.a0,
-                sf * l.j_max,
-                (sf * (lim_a - pb.a0) / l.j_max).max(0.0),
-            );
-            let at_plateau = |tp: Real| -> Point {
-                let (d, t, _, tr) = pb.head(sf, lim_a, tp);
-                let v1 = sf * (v_tau + lim_a * tp);
-                let slope = sf * mirrored.plateau_slope(Inner::of(&tr, sf), v1);
-                let noise = Real::EPSILON
-                    * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
-                (d - pb.dp, t, slope, noise)
-            };
-            let value = |tp: Real| {
-                let closed = mirrored.plateau_goes_on(sf * (v_tau + lim_a * tp), &full);
-                if let Some(g) = clear_of_rounding(closed, sf, pb.dp) {
-                    #[cfg(test)]
-                    tests::count(|w| w.plateau_closed += 1);
-                    return (g, Real::NAN);
-                }
-                #[cfg(test)]
-                tests::count(|w| w.plateau_head += 1);
-                let (d, t, _, _) = pb.head(sf, lim_a, tp);
-                (d - pb.dp, t)
-            };
-            // With `afs > 0` the range above ended at `hi = lim_a`.
-            let g_lo = at_hi.unwrap_or_else(|| value(0.0).0);
-            // Monotone pieces of D(tp), see [`plateau_splits`].
-            let mut sp = [0.0; 7];
-            let ns = plateau_splits(pb, sf, tp_end, &mut sp);
-            #[cfg(test)]
-            tests::count(|w| w.ranges += 1);
-            monotone_runs(
-                (0.0, tp_end),
-                &sp[..ns],
-                g_lo,
-                false,
-                |ta, tb| mirrored.plateau_direction(sf * v_tau, ta, tb),
-                value,
-                at_plateau,
-                |ta, tb| {
-                    let start = (sf * p_tau, sf * v_tau);
-                    let far = 2.0 * pb.p_tol;
-                    let skip =
-                        mirrored.plateau_cell_has_no_root(start, (ta, tb), &full, pb.dp, far);
-                    #[cfg(test)]
-                    tests::count(|w| w.cells_skipped += usize::from(skip));
-                    skip
-                },
-                |tp, t, g| add(lim_a, tp, t, g),
-            );
-        }
-    }
-}
-
-/// The points inside `(0, tp_end)` that split `D(tp) = head(s, lim_a, tp).0` into monotone
-/// pieces, ascending; returns the count (≤ 7).
-///
-/// Mirrored by `s` (so that the plateau is at `L = s·lim_a > 0`, the other limit `M > 0`,
-/// the target `(Vf, Af)`), the velocity at the plateau's end is `v1 = Vτ + L·tp` and D is the
-/// head's displacement plus that of the transition from `(v1, L)` to `(Vf, Af)`; with
-/// `X(v)` that transition's displacement, `dD/dtp = v1 + L·X'(v1)`. A start velocity change
-/// shifts the segments before the last one and re-times the last one (anchored at the end),
-/// so `X' = (T − t_last) − v_last/a_peak` (`v_last` the velocity where the last segment
-/// starts, `a_peak` the signed peak acceleration). Three smooth pieces:
-/// - the transition continues upward (`Vf − v1 ≥` the direct change): it extends the
-///   plateau, and D is constant;
-/// - it turns down without plateau, peak `−u`, `u² = (L² + Af²)/2 + J·(v1 − Vf)`: then
-///   `J·u·dD/dtp = u³ + 3L/2·u² + (J·Vf + L²/2 − Af²/2)·u + L·(J·Vf − Af²/2)`, a cubic in `u`
-///   (monotone in `tp`), split at its roots;
-/// - it turns down with a plateau at `−M`: `dD/dtp` is linear in `v1`, zero at
-///   `v1 = −L·(L + M)/(2J)`.
-///
-/// Extra points only cost an evaluation, so every candidate point is kept (the piece
-/// boundaries and all the roots, whichever piece they fall in).
-fn plateau_splits(pb: &PositionProblem, s: Real, tp_end: Real, out: &mut [Real; 7]) -> usize {
-    let l = &pb.lim;
-    let jm = l.j_max;
-    let (lim_a, other) = if s > 0.0 {
-        (l.a_max, l.a_min)
-    } else {
-        (l.a_min, l.a_max)
     };
-    let (big_l, big_m) = (s * lim_a, -s * other);
-    let (vf, af) = (s * pb.vf, s * pb.af);
-    let (_, v_tau, _) = integrate(
-        0.0,
-        pb.v0,
-        pb.a0,
-        s * jm,
-        (s * (lim_a - pb.a0) / jm).max(0.0),
+    // `(g, T, dg/dx, rounding)` at the mirrored turning acceleration `x`.
+    let at_turn = |x: Real| -> Point {
+        let (d, t, _, tr) = pb.head(sf, sf * x, 0.0);
+        let slope = sf * mirrored.turn_slope(Inner::of(&tr, sf), x);
+        let noise =
+            Real::EPSILON * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
+        (d - pb.dp, t, slope, noise)
+    };
+    let (x_lo, x_hi) = (sf * pb.a0, 0.0);
+    let mut pts = [0.0; 10];
+    let n = mirrored.turn_points(x_lo, x_hi, &mut pts);
+    // `(D − Δp, T)` at a run end: the closed form where its sign is clear of its rounding
+    // (then `T` is not needed: NaN), else the head profile.
+    let value = |x: Real| {
+        if let Some(g) = clear_of_rounding(mirrored.turn_displacement(x, &full), sf, pb.dp) {
+            #[cfg(test)]
+            tests::count(|w| w.turn_closed += 1);
+            return (g, Real::NAN);
+        }
+        #[cfg(test)]
+        tests::count(|w| w.turn_head += 1);
+        let (d, t, _, _) = pb.head(sf, sf * x, 0.0);
+        (d - pb.dp, t)
+    };
+    // At `a1 = a0` the head profile is `full` (no first segment): the same numbers.
+    let (g_lo, t_lo) = (full.displacement - pb.dp, full.duration);
+    if g_lo == 0.0 {
+        add(pb.a0, t_lo, g_lo);
+    }
+    monotone_runs(
+        (x_lo, x_hi),
+        &pts[..n],
+        g_lo,
+        |xa, xb| mirrored.direction(xa, xb),
+        value,
+        at_turn,
+        |x, t, g| add(sf * x, t, g),
     );
-    let v_tau = s * v_tau;
-    let tp_of = |v1: Real| (v1 - v_tau) / big_l;
-    let mut n = 0;
-    let mut push = |out: &mut [Real; 7], tp: Real| {
-        if tp > 0.0 && tp < tp_end && n < 7 {
-            out[n] = tp;
-            n += 1;
-        }
-    };
-    // Switch between continuing and turning, where D may jump (the transition does when the
-    // turn passes the target acceleration): one point on each side, so that a sign change
-    // across the jump is seen (and rejected by its residual) apart from any root beyond it.
-    let direct = (big_l + af) * 0.5 * (af - big_l).abs() / jm;
-    let t_sw = tp_of(vf - direct);
-    let gap = 1e-9 * t_sw.abs() + 1e-12;
-    push(out, t_sw - gap);
-    push(out, t_sw + gap);
-    // Onset of the plateau at −M when turning.
-    let h = 0.5 * (big_l * big_l + af * af);
-    let v_of_u = |u: Real| vf + (u * u - h) / jm;
-    push(out, tp_of(v_of_u(big_m)));
-    // Turning with a plateau: the zero of the linear slope.
-    push(out, tp_of(-big_l * (big_l + big_m) / (2.0 * jm)));
-    // Turning without plateau: the roots of the cubic in u on (0, M).
-    let mut r = [0.0; 3];
-    let nr = cubic_roots_in(&plateau_slope_cubic(big_l, af, jm, vf), 0.0, big_m, &mut r);
-    for &u in &r[..nr] {
-        push(out, tp_of(v_of_u(u)));
-    }
-    // Insertion sort (n ≤ 7).
-    for i in 1..n {
-        let mut k = i;
-        while k > 0 && out[k - 1] > out[k] {
-            out.swap(k - 1, k);
-            k -= 1;
-        }
-    }
-    n
 }
 
 #[cfg(test)]
@@ -1138,10 +894,6 @@ mod tests {
         pub turn_closed: usize,
         /// Run ends of the turning range evaluated by the head profile (fallback).
         pub turn_head: usize,
-        /// Run ends of the plateau range evaluated by the closed form (the transition goes on).
-        pub plateau_closed: usize,
-        /// Run ends of the plateau range evaluated by the head profile.
-        pub plateau_head: usize,
         /// Roots dropped before `check`: residual at least twice the tolerance (a jump of `D`).
         pub far_roots: usize,
         /// Roots passed to `check`.
@@ -1154,14 +906,14 @@ mod tests {
         pub skipped: usize,
         /// Calls of `turn_candidates`.
         pub calls: usize,
-        /// Parameter ranges searched (turning and plateau ranges).
+        /// Ranges searched (one per call).
         pub ranges: usize,
         /// Bracketed Newton runs (sign changes).
         pub newton: usize,
-        /// Sign changes without a root (`Mirrored::cell_has_no_root`): no Newton run.
-        pub cells_skipped: usize,
-        /// Of `far_roots`, those of the plateau range.
-        pub far_plateau: usize,
+        /// Families tested against the duration bound (`optimum_only`).
+        pub bound_tests: usize,
+        /// Families the duration bound skipped.
+        pub bound_skips: usize,
     }
 
     thread_local! {
@@ -1177,10 +929,26 @@ mod tests {
         });
     }
 
-    /// The turning range `(lo, hi)` of the head family of sign `sg`, if it is not empty.
+    /// The turning range `(lo, hi) = (a0, 0)` of the head family of sign `sg`, if it has one.
     fn turning_range(pb: &PositionProblem, sg: Real) -> Option<(Real, Real)> {
-        let ((lo, hi), _) = turn_ranges(pb, sg)?;
-        ((hi - lo) * sg > 0.0).then_some((lo, hi))
+        (turn_sign(pb) == Some(sg)).then_some((pb.a0, 0.0))
+    }
+
+    /// The ranges of the head family of sign `sg` (needs `sg·af > 0`) dropped as zero-cruise
+    /// peak profiles (module doc): the turning acceleration from `max(sg·a0, 0)` (mirrored)
+    /// to the limit, and the plateau time at the limit up to where the velocity would leave
+    /// its limit (`tp_end`, not positive: none), as searched up to session 7.
+    fn dropped_ranges(pb: &PositionProblem, sg: Real) -> Option<((Real, Real), Real)> {
+        if sg * pb.af <= 0.0 {
+            return None;
+        }
+        let l = &pb.lim;
+        let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
+        let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
+        let (_, v1, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
+        let v_lim = if sg > 0.0 { l.v_max } else { l.v_min };
+        let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
+        Some(((sg * (sg * pb.a0).max(0.0), lim_a), tp_end))
     }
     /// A problem drawn like the `wide` family of `tests/otg_families.rs` (state and target
     /// velocity / acceleration each present with its probability there, a valid target) or,
@@ -1228,8 +996,7 @@ mod tests {
     fn closed_form_run_ends_mostly_need_no_head_profile() {
         // How often a run end needs the head profile because the closed form is not trusted
         // (within rounding of the continue / turn switch, or D − Δp within the closed form's
-        // rounding bound; on the plateau range only the shape that goes on has a closed form
-        // here), and what happens to the roots: random problems (a third of them near rest
+        // rounding bound), and what happens to the roots: random problems (a third of them near rest
         // at the target: v, a, Δp scaled by 1e-6) and problems drawn like the `wide` and
         // `near_degenerate` families. `OTG_SERVO_TURN_CASES` problems of each kind.
         let cases: usize = std::env::var("OTG_SERVO_TURN_CASES")
@@ -1284,20 +1051,21 @@ mod tests {
             let ends = w.turn_closed + w.turn_head;
             assert!(w.turn_head * 20 <= ends, "{kind}: {w:?}");
             if kind != "near_degenerate" {
-                assert!(ends > cases / 4 && w.valid > 0, "{kind}: {w:?}");
+                assert!(ends > cases / 10 && w.valid > 0, "{kind}: {w:?}");
             }
         }
     }
 
     /// For the head family of the problem and of its reverse (the tail family): the sign
-    /// changes of D − Δp on a dense grid of parameter range `range` (0: turning acceleration
-    /// without plateau, 1: plateau time at the limit), those whose root passes `check`, and
-    /// those of the latter without a candidate of that family in their grid cell (the first
-    /// few printed).
+    /// changes of D − Δp on a dense grid of parameter range `range` (0: the turning range
+    /// searched, `a1 ∈ [a0, 0]`; 1 and 2: the turning acceleration and the plateau time of
+    /// [`dropped_ranges`]), those whose root passes `check`, and those of the latter without
+    /// a candidate (range 0: of that family in their grid cell; 1 and 2: of any family with
+    /// its duration, to 1e-9) (the first few printed).
     fn dense_turn_misses(range: usize) -> (usize, usize, usize) {
         let mut r = crate::math::SplitMix(17);
         let (mut changes, mut kept, mut missed) = (0, 0, 0);
-        for _ in 0..1500 {
+        for _ in 0..5000 {
             let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
             let s = step1(&pb).expect("step 1");
@@ -1309,74 +1077,89 @@ mod tests {
                     } else {
                         Family::Head(sg)
                     };
-                    let Some(((lo, hi), tp_end)) = turn_ranges(&q, sf) else {
-                        continue;
-                    };
-                    let m = 1000;
-                    {
-                        let (a, b) = if range == 0 { (lo, hi) } else { (0.0, tp_end) };
-                        if (range == 0 && (b - a) * sf <= 0.0) || (range == 1 && b <= 0.0) {
-                            continue;
+                    // The grid's parameter `x` on `[a, b]`: the turning acceleration, or the
+                    // plateau time at the limit `plateau_at`.
+                    let (a, b, plateau_at) = match range {
+                        0 => {
+                            let Some((lo, hi)) = turning_range(&q, sf) else {
+                                continue;
+                            };
+                            (lo, hi, None)
                         }
-                        let at = |x: Real| {
-                            if range == 0 { (x, 0.0) } else { (hi, x) }
-                        };
-                        let g = |x: Real| {
+                        1 => {
+                            let Some(((lo, hi), _)) = dropped_ranges(&q, sf) else {
+                                continue;
+                            };
+                            if (hi - lo) * sf <= 0.0 {
+                                continue;
+                            }
+                            (lo, hi, None)
+                        }
+                        _ => {
+                            let Some(((_, hi), tp_end)) = dropped_ranges(&q, sf) else {
+                                continue;
+                            };
+                            if tp_end <= 0.0 {
+                                continue;
+                            }
+                            (0.0, tp_end, Some(hi))
+                        }
+                    };
+                    let at = |x: Real| plateau_at.map_or((x, 0.0), |lim_a| (lim_a, x));
+                    let m = 1000;
+                    let g = |x: Real| {
+                        let (a1, tp) = at(x);
+                        q.head(sf, a1, tp).0 - q.dp
+                    };
+                    let x_of = |i: usize| a + (b - a) * (i as Real) / (m as Real);
+                    let mut prev = g(a);
+                    for i in 1..=m {
+                        let gi = g(x_of(i));
+                        if gi != 0.0 && prev != 0.0 && (gi < 0.0) != (prev < 0.0) {
+                            changes += 1;
+                            let (xa, xb) = (x_of(i - 1), x_of(i));
+                            let x = brent(g, xa, xb, prev, gi);
                             let (a1, tp) = at(x);
-                            q.head(sf, a1, tp).0 - q.dp
-                        };
-                        let x_of = |i: usize| a + (b - a) * (i as Real) / (m as Real);
-                        let mut prev = g(a);
-                        for i in 1..=m {
-                            let gi = g(x_of(i));
-                            if gi != 0.0 && prev != 0.0 && (gi < 0.0) != (prev < 0.0) {
-                                changes += 1;
-                                let (xa, xb) = (x_of(i - 1), x_of(i));
-                                let x = brent(g, xa, xb, prev, gi);
-                                let (a1, tp) = at(x);
-                                let c = Candidate {
-                                    family: fam,
-                                    vp: a1,
-                                    tc: tp,
-                                    duration: q.head(sf, a1, tp).1,
+                            let c = Candidate {
+                                family: fam,
+                                vp: a1,
+                                tc: tp,
+                                duration: q.head(sf, a1, tp).1,
+                            };
+                            if check(&pb, &c) {
+                                kept += 1;
+                                let (ca, cb) = (xa.min(xb), xa.max(xb));
+                                let same_duration = |o: &Candidate| {
+                                    (o.duration - c.duration).abs() <= 1e-9 * (1.0 + c.duration)
                                 };
-                                if check(&pb, &c) {
-                                    kept += 1;
-                                    let (ca, cb) = (xa.min(xb), xa.max(xb));
-                                    let hit = s.candidates[..s.count].iter().any(|c| {
-                                        let (cx, cy) = if range == 0 {
-                                            (c.vp, c.tc)
-                                        } else {
-                                            (c.tc, c.vp - hi)
-                                        };
-                                        c.family == fam
-                                            && cy.abs() <= 1e-12
-                                            && cx >= ca - 1e-12 * (1.0 + ca.abs())
-                                            && cx <= cb + 1e-12 * (1.0 + cb.abs())
+                                let hit = s.candidates[..s.count].iter().any(|o| {
+                                    if range != 0 {
+                                        return same_duration(o);
+                                    }
+                                    o.family == fam
+                                        && o.tc == 0.0
+                                        && o.vp >= ca - 1e-12 * (1.0 + ca.abs())
+                                        && o.vp <= cb + 1e-12 * (1.0 + cb.abs())
+                                });
+                                // Skipped families: a duplicate of a candidate's profile
+                                // (see `turns_add_nothing`) or, at rest, no shorter than
+                                // the best.
+                                let skipped_dup = turns_add_nothing(&pb, &s)
+                                    && s.candidates[..s.count].iter().any(|o| {
+                                        same_duration(o)
+                                            || (pb.vf == 0.0
+                                                && pb.af == 0.0
+                                                && c.duration >= s.t_min())
                                     });
-                                    // Skipped families: a duplicate of a candidate's
-                                    // profile (see `turns_add_nothing`) or, at rest, no
-                                    // shorter than the best.
-                                    let skipped_dup = turns_add_nothing(&pb, &s)
-                                        && s.candidates[..s.count].iter().any(|o| {
-                                            (o.duration - c.duration).abs()
-                                                <= 1e-9 * (1.0 + c.duration)
-                                                || (pb.vf == 0.0
-                                                    && pb.af == 0.0
-                                                    && c.duration >= s.t_min())
-                                        });
-                                    if !hit && !skipped_dup {
-                                        missed += 1;
-                                        if missed < 4 {
-                                            eprintln!(
-                                                "{pb:?} {fam:?} range {range}: root {x} missed"
-                                            );
-                                        }
+                                if !hit && !skipped_dup {
+                                    missed += 1;
+                                    if missed < 4 {
+                                        eprintln!("{pb:?} {fam:?} range {range}: root {x} missed");
                                     }
                                 }
                             }
-                            prev = gi;
                         }
+                        prev = gi;
                     }
                 }
             }
@@ -1384,63 +1167,35 @@ mod tests {
         (changes, kept, missed)
     }
 
-    /// `dD/dtp` on the plateau range from the transition's partials (the numerical path of
-    /// [`PositionProblem::head_slope`]): `v1 + a_lim·∂X/∂v`.
-    fn plateau_slope_by_partials(pb: &PositionProblem, s: Real, tp: Real) -> Real {
-        let l = &pb.lim;
-        let lim_a = if s > 0.0 { l.a_max } else { l.a_min };
-        let (_, _, tau, tr) = pb.head(s, lim_a, tp);
-        let (_, v, _) = integrate(0.0, pb.v0, pb.a0, s * l.j_max, tau);
-        let v1 = v + lim_a * tp;
-        v1 + lim_a * transition_partials(&tr, v1, lim_a).0
-    }
-
     #[test]
     fn closed_form_turn_slopes_match_the_partials() {
         // The closed-form slopes of `Mirrored` (by the shape of the evaluated transition)
-        // against the transition's partials, on both ranges of random problems.
+        // against the transition's partials, on the turning ranges of random problems.
         let mut r = crate::math::SplitMix(41);
-        let (mut turn, mut plateau) = (0, 0);
+        let mut turn = 0;
         for _ in 0..3000 {
             let pb = PositionProblem::random(&mut r);
             for sg in [1.0, -1.0] {
-                let Some(((lo, hi), tp_end)) = turn_ranges(&pb, sg) else {
+                let Some((lo, hi)) = turning_range(&pb, sg) else {
                     continue;
                 };
                 let m = Mirrored::new(&pb, sg);
-                let lim_a = if sg > 0.0 { pb.lim.a_max } else { pb.lim.a_min };
                 for f in [0.07, 0.29, 0.53, 0.71, 0.97] {
-                    if (hi - lo) * sg > 0.0 {
-                        let a1 = lo + f * (hi - lo);
-                        let tr = pb.head(sg, a1, 0.0).3;
-                        let shape = Inner::of(&tr, sg);
-                        let closed = m.turn_slope(shape, sg * a1);
-                        let reference = pb.head_slope(sg, a1);
-                        let tol = 1e-9 * (1.0 + reference.abs());
-                        assert!(
-                            (closed - reference).abs() <= tol || shape == Inner::Continue,
-                            "{pb:?} s {sg} a1 {a1} {shape:?}: {closed} vs {reference}"
-                        );
-                        turn += usize::from(shape != Inner::Continue);
-                    }
-                    if tp_end > 0.0 {
-                        let tp = f * tp_end;
-                        let (_, _, tau, tr) = pb.head(sg, lim_a, tp);
-                        let shape = Inner::of(&tr, sg);
-                        let (_, v, _) = integrate(0.0, pb.v0, pb.a0, sg * pb.lim.j_max, tau);
-                        let closed = sg * m.plateau_slope(shape, sg * (v + lim_a * tp));
-                        let reference = plateau_slope_by_partials(&pb, sg, tp);
-                        let tol = 1e-9 * (1.0 + reference.abs() + (v + lim_a * tp).abs());
-                        assert!(
-                            (closed - reference).abs() <= tol || shape == Inner::Continue,
-                            "{pb:?} s {sg} tp {tp} {shape:?}: {closed} vs {reference}"
-                        );
-                        plateau += usize::from(shape != Inner::Continue);
-                    }
+                    let a1 = lo + f * (hi - lo);
+                    let tr = pb.head(sg, a1, 0.0).3;
+                    let shape = Inner::of(&tr, sg);
+                    let closed = m.turn_slope(shape, sg * a1);
+                    let reference = pb.head_slope(sg, a1);
+                    let tol = 1e-9 * (1.0 + reference.abs());
+                    assert!(
+                        (closed - reference).abs() <= tol || shape == Inner::Continue,
+                        "{pb:?} s {sg} a1 {a1} {shape:?}: {closed} vs {reference}"
+                    );
+                    turn += usize::from(shape != Inner::Continue);
                 }
             }
         }
-        assert!(turn > 2000 && plateau > 1000, "{turn} {plateau}");
+        assert!(turn > 2000, "{turn}");
     }
 
     #[test]
@@ -1449,7 +1204,7 @@ mod tests {
         // partials keeps one sign on a dense grid (slopes within rounding of zero skipped).
         let mut r = crate::math::SplitMix(43);
         let mut pieces = 0;
-        for _ in 0..2000 {
+        for _ in 0..3000 {
             let pb = PositionProblem::random(&mut r);
             for sg in [1.0, -1.0] {
                 let Some((lo, hi)) = turning_range(&pb, sg) else {
@@ -1493,7 +1248,7 @@ mod tests {
         // D − Δp; its duration and residual are those of the head profile there.
         let mut r = crate::math::SplitMix(47);
         let mut roots = 0;
-        for _ in 0..3000 {
+        for _ in 0..16000 {
             let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
             for sg in [1.0, -1.0] {
@@ -1546,26 +1301,22 @@ mod tests {
 
     #[test]
     fn closed_form_turn_displacement_matches_the_head_profile() {
-        // The closed-form D of `Mirrored::turn_displacement` (and, on the plateau range, of
-        // `Mirrored::plateau_goes_on`) against `PositionProblem::head` (integrated segments),
+        // The closed-form D of `Mirrored::turn_displacement` against `PositionProblem::head` (integrated segments),
         // within its stated rounding bound, on random turning ranges: every shape of the
         // inner transition (going on: `D` is that of the whole problem's transition).
         let mut r = crate::math::SplitMix(53);
-        let (mut turn, mut plateau, mut goes_on, mut plateau_goes_on) = (0, 0, 0, 0);
+        let (mut turn, mut plateau, mut goes_on) = (0, 0, 0);
         for _ in 0..4000 {
             let pb = PositionProblem::random(&mut r);
             let l = pb.lim;
             let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
             for sg in [1.0, -1.0] {
-                let Some(((lo, hi), tp_end)) = turn_ranges(&pb, sg) else {
+                let Some((lo, hi)) = turning_range(&pb, sg) else {
                     continue;
                 };
                 let m = Mirrored::new(&pb, sg);
                 for f in [0.0, 0.11, 0.37, 0.5, 0.83, 1.0] {
                     let a1 = lo + f * (hi - lo);
-                    if (hi - lo) * sg <= 0.0 {
-                        break;
-                    }
                     let Some((d, err)) = m.turn_displacement(sg * a1, &full) else {
                         continue;
                     };
@@ -1587,172 +1338,13 @@ mod tests {
                         }
                     }
                 }
-                if tp_end <= 0.0 {
-                    continue;
-                }
-                let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
-                let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
-                let (_, v_tau, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
-                for f in [0.0, 0.23, 0.5, 0.77, 1.0] {
-                    let tp = f * tp_end;
-                    let (dh, _, _, tr) = pb.head(sg, lim_a, tp);
-                    let closed = m.plateau_goes_on(sg * (v_tau + lim_a * tp), &full);
-                    let on = Inner::of(&tr, sg) == Inner::Continue;
-                    if let Some((d, err)) = closed {
-                        assert!(on, "{pb:?} s {sg} tp {tp}: goes on, but {tr:?}");
-                        assert!(
-                            (sg * d - dh).abs() <= err,
-                            "{pb:?} s {sg} tp {tp}: closed form {} vs {dh} (bound {err})",
-                            sg * d
-                        );
-                        plateau_goes_on += 1;
-                    }
-                }
             }
         }
+        eprintln!("turn {turn}, plateau {plateau}, goes on {goes_on}");
         assert!(
-            turn > 2000 && plateau > 200 && goes_on > 1000 && plateau_goes_on > 200,
-            "{turn} {plateau} {goes_on} {plateau_goes_on}"
+            turn > 2000 && plateau > 200 && goes_on > 1000,
+            "{turn} {plateau} {goes_on}"
         );
-    }
-
-    /// A skipped cell `[a, b]` (the head profile's `g = D − Δp` changes sign across it): `g`
-    /// stays at least `far` from zero on a 401-point grid, and the bracketed search that ran
-    /// there before ends on a residual at least `far` (one `turn_candidates` drops).
-    fn assert_cell_far(
-        g: &dyn Fn(Real) -> Real,
-        at: impl Fn(Real) -> Point,
-        (a, b): (Real, Real),
-        (ga, gb): (Real, Real),
-        far: Real,
-        label: &dyn Fn() -> String,
-    ) {
-        for i in 0..=400 {
-            let x = a + (b - a) * (i as Real) / 400.0;
-            assert!(
-                g(x).abs() >= far,
-                "{} on [{a}, {b}]: g({x}) = {}",
-                label(),
-                g(x)
-            );
-        }
-        let (x, _, gx) = monotone_root(at, a, b, ga, gb);
-        assert!(gx.abs() >= far, "{}: root {x} with residual {gx}", label());
-    }
-
-    #[test]
-    fn cells_without_a_root_hold_no_candidate() {
-        // Wherever `Mirrored::cell_has_no_root` skips a sign change on a piece of unknown
-        // direction (the cell around the continue / turn switch), the head profile on a dense
-        // grid of the piece stays at least twice the tolerance from Δp, and the bracketed
-        // search that ran there before ends on a residual `turn_candidates` drops.
-        let mut r = crate::math::SplitMix(61);
-        let (mut signs, mut skipped) = (0, 0);
-        let (mut plateau_signs, mut plateau_skipped) = (0, 0);
-        for i in 0..20_000 {
-            let mut pb = PositionProblem::random(&mut r);
-            pb.dp *= 0.3;
-            if i % 2 == 0 {
-                pb.af = pb.af.abs().copysign(pb.a0);
-            }
-            let l = pb.lim;
-            let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
-            let far = 2.0 * pb.p_tol;
-            for sg in [1.0, -1.0] {
-                let Some(((lo, hi), _)) = turn_ranges(&pb, sg) else {
-                    continue;
-                };
-                let m = Mirrored::new(&pb, sg);
-                let (x_lo, x_hi) = (sg * lo, sg * hi);
-                let mut pts = [0.0; 10];
-                let n = if x_hi > x_lo {
-                    m.turn_points(x_lo, x_hi, &mut pts)
-                } else {
-                    0
-                };
-                let g = |x: Real| pb.head(sg, sg * x, 0.0).0 - pb.dp;
-                let mut xa = x_lo;
-                for k in 0..=n {
-                    if x_hi <= x_lo {
-                        break;
-                    }
-                    let xb = if k == n { x_hi } else { pts[k] };
-                    let (a, b) = (xa, xb);
-                    xa = xb;
-                    let (ga, gb) = (g(a), g(b));
-                    if m.direction(a, b) != 0.0 || ga == 0.0 || (ga < 0.0) == (gb < 0.0) {
-                        continue;
-                    }
-                    signs += 1;
-                    if !m.cell_has_no_root(a, b, &full, pb.dp, far) {
-                        continue;
-                    }
-                    skipped += 1;
-                    let at = |x: Real| -> Point {
-                        let (d, t, _, tr) = pb.head(sg, sg * x, 0.0);
-                        let noise = Real::EPSILON
-                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
-                        (
-                            d - pb.dp,
-                            t,
-                            sg * m.turn_slope(Inner::of(&tr, sg), x),
-                            noise,
-                        )
-                    };
-                    assert_cell_far(&g, at, (a, b), (ga, gb), far, &|| format!("{pb:?} s {sg}"));
-                }
-                // The plateau range, split by `plateau_splits`.
-                let ((_, _), tp_end) = turn_ranges(&pb, sg).expect("turning range");
-                if tp_end <= 0.0 {
-                    continue;
-                }
-                let lim_a = if sg > 0.0 { l.a_max } else { l.a_min };
-                let tau = (sg * (lim_a - pb.a0) / l.j_max).max(0.0);
-                let (p_tau, v_tau, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
-                let start = (sg * p_tau, sg * v_tau);
-                let mut sp = [0.0; 7];
-                let ns = plateau_splits(&pb, sg, tp_end, &mut sp);
-                let g = |tp: Real| pb.head(sg, lim_a, tp).0 - pb.dp;
-                let mut ta = 0.0;
-                for k in 0..=ns {
-                    let tb = if k == ns { tp_end } else { sp[k] };
-                    let (a, b) = (ta, tb);
-                    ta = tb;
-                    let (ga, gb) = (g(a), g(b));
-                    if m.plateau_direction(start.1, a, b) != 0.0
-                        || ga == 0.0
-                        || (ga < 0.0) == (gb < 0.0)
-                    {
-                        continue;
-                    }
-                    plateau_signs += 1;
-                    if !m.plateau_cell_has_no_root(start, (a, b), &full, pb.dp, far) {
-                        continue;
-                    }
-                    plateau_skipped += 1;
-                    let at = |tp: Real| -> Point {
-                        let (d, t, _, tr) = pb.head(sg, lim_a, tp);
-                        let v1 = sg * (v_tau + lim_a * tp);
-                        let noise = Real::EPSILON
-                            * ((d - tr.displacement).abs() + tr.displacement.abs() + pb.dp.abs());
-                        (
-                            d - pb.dp,
-                            t,
-                            sg * m.plateau_slope(Inner::of(&tr, sg), v1),
-                            noise,
-                        )
-                    };
-                    let label = || format!("{pb:?} s {sg}, plateau time");
-                    assert_cell_far(&g, at, (a, b), (ga, gb), far, &label);
-                }
-            }
-        }
-        eprintln!("plateau range: {plateau_signs} such sign changes, {plateau_skipped} skipped");
-        assert!(plateau_skipped > 50, "{plateau_signs} {plateau_skipped}");
-        eprintln!("{signs} sign changes on pieces of unknown direction, {skipped} skipped");
-        // Measured: 280 sign changes, 124 skipped (the rest: within the bounds, or a
-        // stationary point or the plateau onset near the cell).
-        assert!(skipped > 50, "{signs} {skipped}");
     }
 
     #[test]
@@ -1789,12 +1381,64 @@ mod tests {
     }
 
     #[test]
-    fn every_checked_sign_change_of_the_plateau_range_is_a_candidate() {
-        // Exact isolation (monotone pieces from `plateau_splits`); on these problems the
-        // 4-point grids of both ranges missed 5 roots before.
-        let (changes, kept, missed) = dense_turn_misses(1);
-        assert!(changes > 100 && kept > 50, "{changes} {kept}");
-        assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
+    fn roots_of_the_dropped_ranges_are_peak_candidates() {
+        // The ranges searched up to session 7 and dropped (module doc): every sign change of
+        // D − Δp on a dense grid whose root passes `check` has a step-1 candidate of its
+        // duration (the peak family's root of the same profile).
+        for range in [1, 2] {
+            let (changes, kept, missed) = dense_turn_misses(range);
+            eprintln!("dropped range {range}: {changes} sign changes, {kept} valid roots");
+            assert!(changes > 100 && kept > 50, "{changes} {kept}");
+            assert_eq!(missed, 0, "{missed} of {kept} checked roots missed");
+        }
+    }
+
+    #[test]
+    fn dropped_head_profiles_are_peak_profiles() {
+        // On the dropped ranges (module doc) every head profile whose inner transition turns
+        // has its trough below zero, and its `D` and `T` are those of the peak family at the
+        // velocity `vp` where the middle segment crosses zero ([`PositionProblem::eval`]).
+        // Points within 1e-3 of `a1 = 0` are left out: there the peak family's half 1 has a
+        // vanishing peak acceleration, whose square root amplifies its rounding to 1e-9.
+        let mut r = crate::math::SplitMix(71);
+        let (mut turn, mut worst) = (0, 0.0 as Real);
+        for _ in 0..20_000 {
+            let pb = PositionProblem::random(&mut r);
+            let l = pb.lim;
+            for sg in [1.0, -1.0] {
+                let Some(((lo, hi), tp_end)) = dropped_ranges(&pb, sg) else {
+                    continue;
+                };
+                let mut params = [(0.0, 0.0); 14];
+                for (k, f) in [1e-3, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0].into_iter().enumerate() {
+                    params[2 * k] = (lo + f * (hi - lo), 0.0);
+                    params[2 * k + 1] = (hi, f * tp_end.max(0.0));
+                }
+                for (a1, tp) in params {
+                    if (a1 - lo) * sg < 0.0 {
+                        continue;
+                    }
+                    let (d, t, tau, tr) = pb.head(sg, a1, tp);
+                    if Inner::of(&tr, sg) == Inner::Continue {
+                        continue;
+                    }
+                    turn += 1;
+                    let trough = a1 + tr.j[0] * tr.t[0];
+                    let (_, v1, _) = integrate(0.0, pb.v0, pb.a0, sg * l.j_max, tau);
+                    let vp = v1 + a1 * tp + a1 * a1.abs() / (2.0 * l.j_max);
+                    let (d_peak, t_peak) = pb.eval(vp);
+                    let err = (d_peak - d).abs().max((t_peak - t).abs()) / (1.0 + d.abs() + t);
+                    worst = worst.max(err);
+                    assert!(
+                        sg * trough < 0.0 && err <= 1e-10,
+                        "{pb:?} s {sg} a1 {a1} tp {tp}: trough {trough}, D {d} / {d_peak}, \
+                         T {t} / {t_peak}"
+                    );
+                }
+            }
+        }
+        eprintln!("{turn} turning profiles, worst relative mismatch {worst:e}");
+        assert!(turn > 50_000, "{turn}");
     }
 
     #[test]
@@ -1829,8 +1473,8 @@ mod tests {
             }
             skipped += 1;
             let mut all = Vec::new();
-            turn_candidates(&pb, false, &mut |c| all.push(c));
-            turn_candidates(&pb.reversed(), true, &mut |c| all.push(c));
+            turn_candidates(&pb, false, None, &mut |c| all.push(c));
+            turn_candidates(&pb.reversed(), true, None, &mut |c| all.push(c));
             for c in &all {
                 found += 1;
                 let dup = s.candidates[..s.count]
@@ -1846,5 +1490,64 @@ mod tests {
         }
         eprintln!("{skipped} skipped, {found} head / tail candidates in them");
         assert!(skipped > 1000, "{skipped}");
+    }
+
+    #[test]
+    fn optimum_only_gives_the_same_best_duration() {
+        // With `optimum_only` the duration bound may skip a family (`turn_families`): the
+        // best duration is bit-identical without it, over random problems (a third near
+        // rest at the target) and problems drawn like the `wide` and `near_degenerate`
+        // families; `OTG_SERVO_TURN_CASES` of each kind (default 40 000).
+        let cases: usize = std::env::var("OTG_SERVO_TURN_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(40_000);
+        let mut r = crate::math::SplitMix(79);
+        for kind in ["random", "wide", "near_degenerate"] {
+            let (mut solved, mut tests, mut skips) = (0, 0, 0);
+            for i in 0..cases {
+                let mut pb = match kind {
+                    "random" => {
+                        let mut pb = PositionProblem::random(&mut r);
+                        pb.dp *= 0.3;
+                        if i % 3 == 0 {
+                            for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
+                                *x *= 1e-6;
+                            }
+                        }
+                        pb
+                    }
+                    "wide" => family_like(&mut r, false),
+                    _ => family_like(&mut r, true),
+                };
+                let all = step1(&pb);
+                pb.optimum_only = true;
+                WORK.with(|c| c.set(TurnWork::default()));
+                let only = step1(&pb);
+                let w = WORK.with(|c| c.get());
+                (tests, skips) = (tests + w.bound_tests, skips + w.bound_skips);
+                match (all, only) {
+                    (Some(a), Some(b)) => {
+                        solved += 1;
+                        assert_eq!(
+                            a.t_min().to_bits(),
+                            b.t_min().to_bits(),
+                            "{pb:?}: {} without the flag, {} with it",
+                            a.t_min(),
+                            b.t_min()
+                        );
+                    }
+                    (a, b) => assert!(a.is_none() && b.is_none(), "{pb:?}"),
+                }
+            }
+            eprintln!("{kind}: {solved} solved; the bound skipped {skips} of {tests} families");
+            assert!(solved * 10 >= cases * 9, "{kind}: {solved}");
+            if kind != "near_degenerate" {
+                assert!(
+                    skips * 4 >= tests && tests > cases / 10,
+                    "{kind}: {skips} {tests}"
+                );
+            }
+        }
     }
 }
