@@ -64,13 +64,15 @@
 //! family of sign `s` is the whole problem's transition (when `D` of that one is within twice
 //! the tolerance of `Δp`: its duration is a lower bound of every candidate's, never skipped)
 //! or a turning profile on `[A0, 0]`: there the mirrored acceleration is `≤ 0` up to the last
-//! segment, which rises to `Af`, so the mirrored velocity falls from `V0` and at most rises
-//! again to `Vf` at the end: it stays `≤ max(V0, Vf)`, and the mirrored displacement
-//! `s·Δp ± tol` is at most `T·max(V0, Vf)`. With `Af ≤ 0` the velocity is monotone, and it
-//! also stays `≥ min(V0, Vf)`. A family whose bound `T ≥ (s·Δp − tol) / max(V0, Vf)` (or the
-//! one from below) is at least the best duration (with a relative margin of `1e-9`, far above
-//! the rounding of either duration), or which cannot reach `Δp` at all, holds no candidate
-//! that could be the optimum, and the best duration is bit-identical without it (tested by
+//! segment, which rises to `Af` and so crosses zero `Af/J` before the end when `Af > 0`. The
+//! mirrored velocity falls from `V0` until then and rises to `Vf` after it: it stays `≤ V0`
+//! before and `≤ Vf` after, so the mirrored displacement `s·Δp ± tol` is at most
+//! `V0·T + (Vf − V0)·max(Af, 0)/J` and at most `T·max(V0, Vf)`; with `Af ≤ 0` the velocity is
+//! monotone and also stays `≥ min(V0, Vf)` (`turn_bound`; the tail family in its own mirrored
+//! terms). A family whose bound on `T` is at least the best duration (with a relative margin
+//! of `1e-9`, far above the rounding of either duration; the tolerance counted twice), or
+//! which cannot reach `Δp` at all, holds no candidate that could be the optimum, and the best
+//! duration is bit-identical without it (tested by
 //! `optimum_only_gives_the_same_best_duration`).
 //!
 //! ## How often each path runs
@@ -85,7 +87,7 @@
 //! with the dropped ranges: 9 553 roots checked (random), 9 151 valid, 8 782 of them
 //! duplicates; 10 145 Newton runs. `turns_add_nothing` skips both families in 7 709 of
 //! 19 938 calls (random) and 9 590 of 12 889 (wide). With `optimum_only` the duration bound
-//! skips 17 092 of 48 628 families (random), 4 579 of 9 773 (wide) and 99 of 120
+//! skips 19 120 of 48 628 families (random), 4 797 of 9 773 (wide) and 99 of 120
 //! (near-degenerate) (`optimum_only_gives_the_same_best_duration`, 40 000 problems each).
 
 use super::profile::integrate;
@@ -249,12 +251,12 @@ pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut St
     // With only the optimum wanted: whether the family of sign `sg` cannot beat the best so
     // far (the whole problem's transition far from `Δp`, so that every root is a turning
     // profile, and its bound at least the best duration).
-    let cannot_win = |s: &Step1, sg: Real| {
+    let cannot_win = |s: &Step1, sg: Real, tail: bool| {
         if !pb.optimum_only {
             return false;
         }
         let far = full.is_some_and(|f| (f.displacement - pb.dp).abs() >= 1.5 * pb.p_tol);
-        let skip = far && turn_bound(pb, sg) >= best_duration(s) * (1.0 + 1e-9);
+        let skip = far && turn_bound(pb, sg, tail) >= best_duration(s) * (1.0 + 1e-9);
         #[cfg(test)]
         tests::count(|w| {
             w.bound_tests += 1;
@@ -263,13 +265,13 @@ pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut St
         skip
     };
     if let Some(sg) = turn_sign(pb)
-        && !cannot_win(s, sg)
+        && !cannot_win(s, sg, false)
     {
         turn_candidates(pb, false, full.as_ref(), &mut |c| add(s, c));
     }
     let rev = pb.reversed();
     if let Some(sg) = turn_sign(&rev)
-        && !cannot_win(s, sg)
+        && !cannot_win(s, sg, true)
     {
         turn_candidates(&rev, true, None, &mut |c| add(s, c));
     }
@@ -285,23 +287,33 @@ fn best_duration(s: &Step1) -> Real {
     best
 }
 
-/// A lower bound of the duration of every turning head profile of sign `sg` of `pb` (or of
-/// the tail family of the reversed problem, whose mirrored velocities are the same pair)
-/// that ends within twice the tolerance of `Δp`; infinite when none can (module doc, "Only
-/// the optimum wanted"). The mirrored velocity stays `≤ max(V0, Vf)`, and `≥ min(V0, Vf)`
-/// when the acceleration keeps its sign (`a0·af ≥ 0`).
+/// A lower bound of the duration of every turning profile of the head family of sign `sg`
+/// of `pb` (with `tail`, of the tail family: the head family of the reversed problem) that
+/// ends within twice the tolerance of `Δp`; infinite when none can (module doc, "Only the
+/// optimum wanted"). In the family's mirrored terms (start velocity `V0`, target `(Vf, Af)`)
+/// the velocity stays `≤ V0` until the acceleration turns up through zero, `Af/J` before the
+/// end (never, when `Af ≤ 0`), and `≤ Vf` after it, so `D ≤ V0·T + (Vf − V0)·max(Af, 0)/J`
+/// and `D ≤ max(V0, Vf)·T`; with `Af ≤ 0` it also stays `≥ min(V0, Vf)`.
 #[inline]
-fn turn_bound(pb: &PositionProblem, sg: Real) -> Real {
+fn turn_bound(pb: &PositionProblem, sg: Real, tail: bool) -> Real {
     let tol = 2.0 * pb.p_tol;
-    let (v0, vf, d) = (sg * pb.v0, sg * pb.vf, sg * pb.dp);
-    let (hi, lo) = (v0.max(vf), v0.min(vf));
+    let (v0, vf, af) = if tail {
+        (sg * pb.vf, sg * pb.v0, -sg * pb.a0)
+    } else {
+        (sg * pb.v0, sg * pb.vf, sg * pb.af)
+    };
+    let d = sg * pb.dp;
     if d > tol {
-        if hi <= 0.0 {
-            Real::INFINITY
-        } else {
-            (d - tol) / hi
+        // `V0·T ≥ r` and `max(V0, Vf)·T ≥ d − tol`.
+        let r = d - tol - (vf - v0) * (af.max(0.0) / pb.lim.j_max);
+        let hi = v0.max(vf);
+        if (r > 0.0 && v0 <= 0.0) || hi <= 0.0 {
+            return Real::INFINITY;
         }
-    } else if d < -tol && pb.a0 * pb.af >= 0.0 {
+        let by_start = if r > 0.0 { r / v0 } else { 0.0 };
+        by_start.max((d - tol) / hi)
+    } else if d < -tol && af <= 0.0 {
+        let lo = v0.min(vf);
         if lo >= 0.0 {
             Real::INFINITY
         } else {
