@@ -245,8 +245,54 @@ impl<const N: usize> OtgInput<N> {
 
     /// Checks every field; the first offending value is reported.
     ///
-    /// Hot: no allocation.
+    /// Hot: no allocation. A valid input (the cycle's normal case) is recognised by one
+    /// conjunction of every condition, without a branch per field; only an invalid one is
+    /// scanned field by field for the first offending value.
     pub fn validate(&self) -> Result<(), InputError> {
+        if self.is_valid() {
+            return Ok(());
+        }
+        self.first_error()
+    }
+
+    /// Whether [`Self::first_error`] finds nothing: the same conditions, and-ed without
+    /// early exit (`is_valid_is_first_error_free` checks the equivalence on random inputs).
+    fn is_valid(&self) -> bool {
+        let mut ok = self
+            .minimum_duration
+            .is_none_or(|d| d.is_finite() & (d >= 0.0));
+        let position = self.control_interface == ControlInterface::Position;
+        for i in 0..N {
+            let lim = self.limits(i);
+            let state_finite = self.current_position[i].is_finite()
+                & self.current_velocity[i].is_finite()
+                & self.current_acceleration[i].is_finite()
+                & self.target_position[i].is_finite()
+                & self.target_velocity[i].is_finite()
+                & self.target_acceleration[i].is_finite();
+            let limits_ok = lim.v_max.is_finite()
+                & lim.a_max.is_finite()
+                & lim.j_max.is_finite()
+                & lim.v_min.is_finite()
+                & lim.a_min.is_finite()
+                & (lim.v_max > 0.0)
+                & (lim.a_max > 0.0)
+                & (lim.j_max > 0.0)
+                & (lim.v_min < 0.0)
+                & (lim.a_min < 0.0);
+            let (vf, af) = (self.target_velocity[i], self.target_acceleration[i]);
+            let v_before = vf - af * af.abs() / (2.0 * lim.j_max);
+            let tol = 1e-12 * (1.0 + lim.v_max.abs().max(lim.v_min.abs()));
+            let target_ok = !((vf > lim.v_max) | (vf < lim.v_min))
+                & !((af > lim.a_max) | (af < lim.a_min))
+                & (!position | !((v_before > lim.v_max + tol) | (v_before < lim.v_min - tol)));
+            ok &= state_finite & limits_ok & (!self.enabled[i] | target_ok);
+        }
+        ok
+    }
+
+    /// The first offending value, field by field (`Ok` if there is none).
+    fn first_error(&self) -> Result<(), InputError> {
         let err = |field, dof, value, reason| InputError {
             field,
             dof,
@@ -360,6 +406,87 @@ mod tests {
     #[test]
     fn default_is_valid() {
         assert_eq!(OtgInput::<3>::default().validate(), Ok(()));
+    }
+
+    /// The conjunction of `is_valid` against the field-by-field scan, on random inputs with
+    /// every kind of bad value (NaN, infinities, zero and wrong-signed limits, targets outside
+    /// or at their limits, disabled DOFs, both interfaces).
+    #[test]
+    fn is_valid_is_first_error_free() {
+        let mut r = crate::math::SplitMix(29);
+        let specials = [
+            Real::NAN,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+            0.0,
+            -0.0,
+            -1.0,
+            1.0,
+            1e300,
+            -1e300,
+        ];
+        let (mut valid, mut invalid) = (0, 0);
+        for _ in 0..50_000 {
+            let mut inp = OtgInput::<3>::default();
+            for i in 0..3 {
+                inp.current_position[i] = r.range([-2.0, 2.0]);
+                inp.current_velocity[i] = r.range([-2.0, 2.0]);
+                inp.current_acceleration[i] = r.range([-2.0, 2.0]);
+                inp.target_position[i] = r.range([-2.0, 2.0]);
+                inp.target_velocity[i] = r.range([-1.2, 1.2]);
+                inp.target_acceleration[i] = r.range([-1.2, 1.2]);
+                inp.max_velocity[i] = r.range([0.5, 2.0]);
+                inp.max_acceleration[i] = r.range([0.5, 2.0]);
+                inp.max_jerk[i] = r.range([0.5, 2.0]);
+                inp.enabled[i] = r.uniform() < 0.9;
+            }
+            if r.uniform() < 0.3 {
+                inp.min_velocity = Some([-r.range([0.5, 2.0]), -1.0, -1.5]);
+            }
+            if r.uniform() < 0.3 {
+                inp.min_acceleration = Some([-r.range([0.5, 2.0]), -1.0, -1.5]);
+            }
+            if r.uniform() < 0.2 {
+                inp.minimum_duration = Some(r.range([-1.0, 3.0]));
+            }
+            if r.uniform() < 0.5 {
+                inp.control_interface = ControlInterface::Velocity;
+            }
+            // One field of one DOF (or none) set to a special value.
+            let field = (r.uniform() * 14.0) as usize;
+            let i = (r.uniform() * 3.0) as usize;
+            let x = specials[(r.uniform() * specials.len() as f64) as usize % specials.len()];
+            match field {
+                0 => inp.current_position[i] = x,
+                1 => inp.current_velocity[i] = x,
+                2 => inp.current_acceleration[i] = x,
+                3 => inp.target_position[i] = x,
+                4 => inp.target_velocity[i] = x,
+                5 => inp.target_acceleration[i] = x,
+                6 => inp.max_velocity[i] = x,
+                7 => inp.max_acceleration[i] = x,
+                8 => inp.max_jerk[i] = x,
+                9 => inp.min_velocity.get_or_insert([-1.0; 3])[i] = x,
+                10 => inp.min_acceleration.get_or_insert([-1.0; 3])[i] = x,
+                11 => inp.minimum_duration = Some(x),
+                // A target exactly at a limit.
+                12 => inp.target_velocity[i] = inp.max_velocity[i],
+                _ => {}
+            }
+            let first = inp.first_error();
+            assert_eq!(inp.is_valid(), first.is_ok(), "{inp:?}: {first:?}");
+            // The same error (its value compared bit for bit: NaN is not equal to itself).
+            let key = |r: Result<(), InputError>| {
+                r.map_err(|e| (e.field, e.dof, e.value.to_bits(), e.reason))
+            };
+            assert_eq!(key(inp.validate()), key(first));
+            if first.is_ok() {
+                valid += 1;
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(valid > 5_000 && invalid > 5_000, "{valid} {invalid}");
     }
 
     #[test]

@@ -47,7 +47,10 @@ pub(crate) fn transition(
     let inv_j = 1.0 / jm;
     let direct = (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
     let up = dv >= direct;
-    let (s, lim) = if up { (1.0, a_max) } else { (-1.0, -a_min) };
+    // The direction and the plateau are selected by value, not by branches: which case a
+    // transition is in depends on the data (mispredicted about once in two calls), and every
+    // case takes the same few operations.
+    let (s, lim) = [(-1.0, -a_min), (1.0, a_max)][usize::from(up)];
     // Mirror to the up case.
     let (b0, bt, dvs) = (s * a0, s * at, s * dv);
     let lo = b0.max(bt);
@@ -56,18 +59,15 @@ pub(crate) fn transition(
     if ap < lo {
         ap = lo;
     }
-    let (t0, t1, t2, peak);
-    if ap > lim {
-        t0 = non_negative((lim - b0) * inv_j);
-        t2 = non_negative((lim - bt) * inv_j);
-        t1 = non_negative((dvs - (2.0 * lim * lim - b0 * b0 - bt * bt) * (0.5 * inv_j)) / lim);
-        peak = lim;
-    } else {
-        t0 = non_negative((ap - b0) * inv_j);
-        t1 = 0.0;
-        t2 = non_negative((ap - bt) * inv_j);
-        peak = ap;
-    }
+    // With a plateau the peak is the limit and the plateau lasts `t1`; without, the peak is
+    // `ap` and `t1 = 0`. `t0` and `t2` have one formula in the peak for both.
+    let plateau = ap > lim;
+    let peak = if plateau { lim } else { ap };
+    let t0 = non_negative((peak - b0) * inv_j);
+    let t2 = non_negative((peak - bt) * inv_j);
+    let t1_plateau =
+        non_negative((dvs - (2.0 * peak * peak - b0 * b0 - bt * bt) * (0.5 * inv_j)) / peak);
+    let t1 = if plateau { t1_plateau } else { 0.0 };
     // Displacement in closed form: a segment of jerk `j` and duration `τ` from velocity `v`
     // to `v'` moves `τ·(v + v')/2 − j·τ³/12`; the velocities follow from the mean
     // accelerations of the segments (the same state as integrating them one by one).
