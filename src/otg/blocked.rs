@@ -83,16 +83,19 @@ pub(crate) enum Place {
 }
 
 /// The gaps of one DOF: its sorted distinct candidate durations (without brake) and what is
-/// known about each gap between them. Fixed size, no heap; decided lazily (module doc).
+/// known about each gap between them. Fixed size, no heap; decided lazily (module doc), and
+/// built lazily too: the durations are read from step 1's candidates on the first question
+/// about a duration other than the minimal one (a DOF that only ever gets its own
+/// time-optimal duration, e.g. the one that sets the synchronized duration, never needs them).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Gaps {
     d: [Real; MAX_CANDIDATES],
     n: usize,
     state: [Gap; MAX_CANDIDATES],
-    /// Whether `d[..n]` is sorted and free of near-duplicates yet: done on the first question
-    /// about a duration other than the minimal one (a DOF that only ever gets its own
-    /// time-optimal duration never needs it).
+    /// Whether `d[..n]` holds the candidate durations, sorted and free of near-duplicates.
     sorted: bool,
+    /// Every gap is feasible (a target at rest, or a snapped DOF; module doc).
+    all_feasible: bool,
     /// The smallest candidate duration (`d[0]` once sorted).
     d_min: Real,
 }
@@ -107,31 +110,42 @@ const SAME: Real = 1e-12;
 impl Gaps {
     /// The gaps of `s1`; with a target at rest (or a snapped, near-degenerate DOF, whose
     /// held profiles end within the tolerances only) every gap is feasible (module doc).
+    /// Copies nothing yet: the questions pass `s1` again ([`Self::blocked`],
+    /// [`Self::record`]).
+    #[inline]
     pub fn new(pb: &PositionProblem, s1: &Step1) -> Self {
-        let mut g = Self {
-            d_min: Real::INFINITY,
-            ..Self::default()
-        };
-        for c in &s1.candidates[..s1.count] {
-            g.d[g.n] = c.duration;
-            g.n += 1;
-            g.d_min = g.d_min.min(c.duration);
-        }
         let at_rest = pb.vf == 0.0 && pb.af == 0.0;
         let snapped = s1.count > 0 && s1.candidates[s1.best].family == Family::Snap;
-        if at_rest || snapped {
-            g.state = [Gap::Feasible; MAX_CANDIDATES];
+        Self {
+            d: [0.0; MAX_CANDIDATES],
+            n: s1.count,
+            state: [Gap::Unknown; MAX_CANDIDATES],
+            sorted: false,
+            all_feasible: at_rest || snapped,
+            // The time-optimal candidate's duration is the smallest (step 1 takes the
+            // first of the smallest; every duration is finite).
+            d_min: if s1.count > 0 {
+                s1.t_min()
+            } else {
+                Real::INFINITY
+            },
         }
-        g
     }
 
-    /// Sorts the candidate durations (insertion sort, `n ≤ MAX_CANDIDATES`) and drops
-    /// near-duplicates, once.
-    fn sort(&mut self) {
+    /// Copies the candidate durations of `s1` (the step 1 `Self::new` got), sorts them
+    /// (insertion sort, `n ≤ MAX_CANDIDATES`) and drops near-duplicates, once.
+    #[inline]
+    fn sort(&mut self, s1: &Step1) {
         if self.sorted {
             return;
         }
         self.sorted = true;
+        for (d, c) in self.d.iter_mut().zip(&s1.candidates[..self.n]) {
+            *d = c.duration;
+        }
+        if self.all_feasible {
+            self.state = [Gap::Feasible; MAX_CANDIDATES];
+        }
         for i in 1..self.n {
             let mut k = i;
             while k > 0 && self.d[k - 1] > self.d[k] {
@@ -152,6 +166,7 @@ impl Gaps {
 
     /// Where `t` lies if that needs no sorted durations: at or below the minimal one (the
     /// first step of [`Self::locate`], whose `d[0]` is the minimum).
+    #[inline]
     fn locate_at_minimum(&self, t: Real) -> Option<Place> {
         if self.n == 0 {
             return None;
@@ -166,11 +181,12 @@ impl Gaps {
     }
 
     /// Where `t` lies, sorting first if needed.
-    fn place(&mut self, t: Real) -> Place {
+    #[inline]
+    fn place(&mut self, s1: &Step1, t: Real) -> Place {
         if let Some(p) = self.locate_at_minimum(t) {
             return p;
         }
-        self.sort();
+        self.sort(s1);
         self.locate(t)
     }
 
@@ -210,11 +226,13 @@ impl Gaps {
 
     /// Whether duration `t` (without brake) is known to have no profile, evaluating the bound
     /// for its gap if needed. Never for a candidate duration or one above them.
-    pub fn blocked(&mut self, pb: &PositionProblem, t: Real) -> bool {
-        match self.place(t) {
-            Place::Inside(k) => self.probe(pb, k) == Gap::Blocked,
-            Place::Below => true,
-            Place::At(_) | Place::Above => false,
+    #[inline]
+    pub fn blocked(&mut self, pb: &PositionProblem, s1: &Step1, t: Real) -> bool {
+        let place = self.place(s1, t);
+        if let Place::Inside(k) = place {
+            self.probe(pb, k) == Gap::Blocked
+        } else {
+            place == Place::Below
         }
     }
 
@@ -233,21 +251,23 @@ impl Gaps {
     /// Records step 2's answer at `t` (without brake). Returns `true` when a failure
     /// contradicts what is known (a candidate duration, one above them, or a gap where step 2
     /// already succeeded): the calculator's safety net then searches for a missed root.
-    pub fn record(&mut self, t: Real, found: bool) -> bool {
-        match self.place(t) {
-            Place::Inside(k) => {
-                if found {
-                    self.state[k] = Gap::Feasible;
-                    false
-                } else if self.state[k] == Gap::Feasible {
-                    true
-                } else {
-                    self.state[k] = Gap::Blocked;
-                    false
-                }
+    #[inline]
+    pub fn record(&mut self, s1: &Step1, t: Real, found: bool) -> bool {
+        // `if let`, not a `match`: a jump table on the place was a mispredicted indirect
+        // branch; the common answers (at the minimum, above) share one test.
+        let place = self.place(s1, t);
+        if let Place::Inside(k) = place {
+            if found {
+                self.state[k] = Gap::Feasible;
+                false
+            } else if self.state[k] == Gap::Feasible {
+                true
+            } else {
+                self.state[k] = Gap::Blocked;
+                false
             }
-            Place::Below => false,
-            Place::At(_) | Place::Above => !found,
+        } else {
+            !found && place != Place::Below
         }
     }
 
@@ -267,7 +287,7 @@ impl Gaps {
         k: usize,
         work: &mut CalculationWork,
     ) -> Gap {
-        self.sort();
+        self.sort(s1);
         if self.state[k] == Gap::Open {
             let (lo, hi) = (self.d[k], self.d[k + 1]);
             let found = WITNESS
@@ -280,8 +300,8 @@ impl Gaps {
 
     /// Number of distinct candidate durations.
     #[cfg(test)]
-    pub fn len(&mut self) -> usize {
-        self.sort();
+    pub fn len(&mut self, s1: &Step1) -> usize {
+        self.sort(s1);
         self.n
     }
 
@@ -293,7 +313,7 @@ impl Gaps {
         pb: &PositionProblem,
         s1: &Step1,
     ) -> ([(Real, Real); MAX_CANDIDATES], usize) {
-        self.sort();
+        self.sort(s1);
         let mut work = CalculationWork::default();
         let mut out = [(0.0, 0.0); MAX_CANDIDATES];
         let mut m = 0;
@@ -410,7 +430,7 @@ mod tests {
         a.most_intervals = a.most_intervals.max(nb);
         let no_brake = brake(pb.v0, pb.a0, &pb.lim, true).0.count == 0;
         let mut w = CalculationWork::default();
-        for k in 1..gaps.len() {
+        for k in 1..gaps.len(&s) {
             let (lo, hi) = (gaps.d[k - 1], gaps.d[k]);
             if hi - lo <= 1e-9 * (1.0 + hi) {
                 continue;

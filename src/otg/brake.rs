@@ -74,6 +74,7 @@ fn velocity_brake(
 }
 
 /// The brake segments for a start state `(v, a)`; returns the brake and the state after it.
+#[inline]
 pub(crate) fn brake(v0: Real, a0: Real, lim: &Limits, position: bool) -> (Brake, Real, Real) {
     let mut b = Brake::default();
     let (mut v, mut a) = (v0, a0);

@@ -95,6 +95,7 @@ struct DofPlan {
 /// `halves`: those of `c.vp` if already evaluated. A peak candidate is pushed from its halves
 /// directly (the segments [`PositionProblem::segments`] would list, in the same order: it
 /// skips the zero durations that [`Profile::push`] skips).
+#[inline]
 fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate, halves: Option<&Halves>) {
     if c.family == Family::Peak {
         let (h1, h2) = halves.copied().unwrap_or_else(|| pb.halves(c.vp));
@@ -125,6 +126,7 @@ fn push_candidate(p: &mut Profile, pb: &PositionProblem, c: &Candidate, halves: 
     }
 }
 
+#[inline]
 fn push_transition(p: &mut Profile, tr: &Transition) {
     for k in 0..3 {
         p.push(tr.j[k], tr.t[k]);
@@ -135,6 +137,7 @@ fn push_transition(p: &mut Profile, tr: &Transition) {
 /// segments that start with the velocity still outside its limits and bring it back (a brake
 /// that cannot avoid an overshoot with the given jerk) become part of the brake
 /// ([`Profile::absorb_outside_start`]).
+#[inline]
 fn valid(p: &mut Profile, lim: &Limits, pf: Option<Real>, vf: Real, af: Real) -> bool {
     if pf.is_some() {
         p.absorb_outside_start(lim.v_min, lim.v_max);
@@ -221,9 +224,10 @@ fn smallest_candidate<const N: usize>(plans: &[DofPlan; N], after: Real) -> Opti
 
 /// Whether DOF `d` surely has no profile of duration `t` (with brake): `t` lies in one of its
 /// blocked gaps (the closed-form bound is evaluated once per gap, when first needed).
+#[inline]
 fn shown_infeasible(d: &mut DofPlan, t: Real) -> bool {
     match (&d.problem, &d.s1) {
-        (Some(pb), Some(_)) => d.gaps.blocked(pb, t - d.brake),
+        (Some(pb), Some(s1)) => d.gaps.blocked(pb, s1, t - d.brake),
         _ => false,
     }
 }
@@ -244,6 +248,7 @@ fn safety_net(d: &mut DofPlan, t: Real, work: &mut CalculationWork) {
 }
 
 /// Whether a synchronized profile really lasts `t` (its own time-optimal one always does).
+#[inline]
 fn lasts(p: &Profile, t: Real, own: bool) -> bool {
     own || (p.duration() - t).abs() <= 1e-10 * t.max(1.0)
 }
@@ -316,6 +321,13 @@ pub(crate) fn calculate<const N: usize>(
     let optimum_only =
         inp.minimum_duration.is_none() && inp.enabled.iter().filter(|&&e| e).count() == 1;
 
+    // Which DOFs are synchronized: all, none, or those with a moving or accelerating target.
+    let sync_all = matches!(
+        inp.synchronization,
+        Synchronization::Time | Synchronization::Phase
+    );
+    let sync_if_necessary = inp.synchronization == Synchronization::TimeIfNecessary;
+
     // Brake and step 1.
     for i in 0..N {
         let lim = inp.limits(i);
@@ -325,7 +337,7 @@ pub(crate) fn calculate<const N: usize>(
             inp.current_acceleration[i],
         );
         let d = &mut plans[i];
-        d.start = Profile::start(p0, v0, a0);
+        d.start.restart(p0, v0, a0);
         if !inp.enabled[i] {
             continue;
         }
@@ -363,11 +375,7 @@ pub(crate) fn calculate<const N: usize>(
             d.vel = Some(tr);
             d.vel_starts = velocity_candidates(vb, ab, vf, af, &lim);
         }
-        d.sync = match inp.synchronization {
-            Synchronization::None => false,
-            Synchronization::TimeIfNecessary => vf != 0.0 || af != 0.0,
-            Synchronization::Time | Synchronization::Phase => true,
-        };
+        d.sync = sync_all || (sync_if_necessary && (vf != 0.0 || af != 0.0));
     }
 
     // The synchronized duration: the smallest duration ≥ every minimal duration for which
@@ -410,9 +418,9 @@ pub(crate) fn calculate<const N: usize>(
                 }
                 let ok = build_dof(inp, i, &plans[i], t_sync, &mut work, &mut out[i]);
                 let d = &mut plans[i];
-                if d.s1.is_some() {
+                if let Some(s1) = &d.s1 {
                     let t = t_sync - d.brake;
-                    let contradiction = d.gaps.record(t, ok);
+                    let contradiction = d.gaps.record(s1, t, ok);
                     work.gaps_blocked += u32::from(!ok && !contradiction);
                     // Safety net: step 2 failed where a profile is known to exist, so step 1
                     // may have missed a root; its end is then a later candidate (searched at

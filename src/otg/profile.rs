@@ -25,6 +25,7 @@ pub struct PositionExtrema {
 
 /// Velocity tolerance of the limit checks [unit/s]: 1e-12 relative (0 without a finite
 /// limit, the velocity interface).
+#[inline]
 fn velocity_tolerance(v_min: Real, v_max: Real) -> Real {
     if v_max.is_finite() {
         1e-12 * (1.0 + v_max.abs().max(v_min.abs()))
@@ -83,6 +84,7 @@ impl Default for Profile {
 
 impl Profile {
     /// An empty profile resting in `(p, v, a)` (continuing with zero jerk).
+    #[inline]
     pub fn start(p: Real, v: Real, a: Real) -> Self {
         let mut s = Self {
             count: 0,
@@ -97,6 +99,19 @@ impl Profile {
         s.v[0] = v;
         s.a[0] = a;
         s
+    }
+
+    /// Makes this profile the empty one resting in `(p, v, a)` (equal under [`PartialEq`] to
+    /// [`Self::start`]`(p, v, a)`) in place: only the entries that are part of an empty
+    /// profile are written.
+    #[inline]
+    pub fn restart(&mut self, p: Real, v: Real, a: Real) {
+        self.count = 0;
+        self.brake_count = 0;
+        self.t[0] = 0.0;
+        self.p[0] = p;
+        self.v[0] = v;
+        self.a[0] = a;
     }
 
     /// Makes this profile equal to `start` under [`PartialEq`] by copying its first entries
@@ -119,6 +134,7 @@ impl Profile {
     }
 
     /// Appends a segment of jerk `j` and duration `dur` (skipped when `dur <= 0`).
+    #[inline]
     pub fn push(&mut self, j: Real, dur: Real) {
         if dur <= 0.0 || self.count >= MAX_SEGMENTS {
             return;
@@ -159,6 +175,7 @@ impl Profile {
     }
 
     /// State at time `t` (before 0: the start state; after the end: zero jerk).
+    #[inline]
     pub fn at(&self, t: Real) -> (Real, Real, Real) {
         if t <= 0.0 {
             return (self.p[0], self.v[0], self.a[0]);
@@ -236,6 +253,7 @@ impl Profile {
     /// ends at the limit up to rounding does not exempt the following segments from the limit
     /// check (tracking episode 2083 of the 10 M run: a brake ending 1 ulp above `v_max`
     /// exempted a main profile that peaked 8 % above it).
+    #[inline]
     pub fn absorb_outside_start(&mut self, v_min: Real, v_max: Real) {
         let tol_v = velocity_tolerance(v_min, v_max);
         while self.brake_count < self.count {
@@ -257,6 +275,7 @@ impl Profile {
 
     /// Whether velocity and acceleration stay within the limits (plus `tol`) after the brake
     /// part, checked at segment boundaries and at interior velocity extrema.
+    #[inline]
     pub fn within_limits(&self, v_min: Real, v_max: Real, a_min: Real, a_max: Real) -> bool {
         let tol_v = velocity_tolerance(v_min, v_max);
         let tol_a = 1e-12 * (1.0 + a_max.abs().max(a_min.abs()));
@@ -337,6 +356,29 @@ mod tests {
         r.absorb_outside_start(-1.0, 1.0);
         assert_eq!(r.brake_count, 0);
         assert!(!r.within_limits(-1.0, 1.0, -1.0, 1.0));
+    }
+
+    /// A used profile restarted in place is the fresh one: equal, same samples, and the same
+    /// again after the same segments.
+    #[test]
+    fn restart_is_start() {
+        let mut p = Profile::start(1.0, 2.0, 3.0);
+        p.push(1.0, 0.5);
+        p.push(-1.0, 0.2);
+        p.brake_count = 1;
+        p.restart(-0.5, 0.25, -0.125);
+        let mut q = Profile::start(-0.5, 0.25, -0.125);
+        assert_eq!(p, q);
+        assert_eq!(
+            (p.duration(), p.end(), p.at(0.3)),
+            (q.duration(), q.end(), q.at(0.3))
+        );
+        for prof in [&mut p, &mut q] {
+            prof.push(2.0, 0.1);
+            prof.push(0.0, 0.4);
+        }
+        assert_eq!(p, q);
+        assert_eq!(p.at(0.3), q.at(0.3));
     }
 
     #[test]
