@@ -96,7 +96,14 @@ pub(crate) fn step2_with(
     // (or the edge of the feasible set towards zero), where the cruise slows down.
     if best_c.family == Family::Peak && best_c.vp != 0.0 {
         let x1 = best_c.vp;
-        let (f1, h1) = f(x1);
+        // At the time-optimal peak velocity step 1's halves and cruise (`tc`, at a velocity
+        // limit) reach Δp in `best_c.duration`, so f(x1) = x1·(t − duration) and
+        // h(x1) = duration − tc − t up to step 1's root residual: no evaluation needed
+        // (`fast_path_end_is_closed_form`). A residual could only flip the sign of an f(x1)
+        // far below the root tolerance; the bracket then ends at such an x1, and whatever
+        // point the Newton returns is checked by `accept` like every other.
+        let f1 = x1 * (t - best_c.duration);
+        let h1 = best_c.duration - best_c.tc - t;
         let (f0, h0) = f(0.0);
         let (x0, f0, ok) = if h0 <= 0.0 {
             (0.0, f0, true)
@@ -230,6 +237,7 @@ pub(crate) fn step2_with(
 
 /// A step-1 candidate of exactly duration `t` (the time-optimal one, or the right end of a
 /// blocked interval).
+#[inline]
 fn step1_answer(s1: &Step1, t: Real) -> Option<Candidate> {
     s1.candidates[..s1.count]
         .iter()
@@ -648,6 +656,44 @@ mod tests {
     use super::super::input::Limits;
     use super::super::step1::step1;
     use super::*;
+
+    /// The fast path's closed-form end: at the time-optimal peak velocity, `f` and `h` of
+    /// the evaluated halves equal `x1·(t − duration)` and `duration − tc − t` to the rounding
+    /// of the durations and displacements, on random problems and durations (both with a
+    /// cruise at a velocity limit and without).
+    #[test]
+    fn fast_path_end_is_closed_form() {
+        let mut r = crate::math::SplitMix(53);
+        let (mut cruise, mut peak) = (0, 0);
+        for _ in 0..20_000 {
+            let pb = PositionProblem::random(&mut r);
+            let Some(s1) = step1(&pb) else { continue };
+            let b = s1.candidates[s1.best];
+            if b.family != Family::Peak || b.vp == 0.0 {
+                continue;
+            }
+            let t = b.duration * (1.0 + 3.0 * r.uniform());
+            let (d, tt) = pb.eval(b.vp);
+            let (f1, h1) = (d + b.vp * (t - tt) - pb.dp, tt - t);
+            let scale = (pb.v0.abs() + pb.vf.abs() + 2.0 * b.vp.abs()) * t + pb.dp.abs() + 1.0;
+            assert!(
+                (f1 - b.vp * (t - b.duration)).abs() <= 1e-12 * scale,
+                "{pb:?} t {t}: {f1} vs {}",
+                b.vp * (t - b.duration)
+            );
+            assert!(
+                (h1 - (b.duration - b.tc - t)).abs() <= 1e-12 * (1.0 + t),
+                "{pb:?} t {t}: {h1} vs {}",
+                b.duration - b.tc - t
+            );
+            if b.tc > 0.0 {
+                cruise += 1;
+            } else {
+                peak += 1;
+            }
+        }
+        assert!(cruise > 500 && peak > 2000, "{cruise} {peak}");
+    }
 
     #[test]
     fn stretches_rest_to_rest() {

@@ -67,8 +67,10 @@ pub(crate) struct CruisePoint {
 
 /// `f`, `h` and their slopes at cruise velocity `x` for duration `t` (module doc). The values
 /// are those of `PositionProblem::eval` (same arithmetic); the slopes are one-sided at a
-/// breakpoint and infinite where a peak acceleration vanishes.
-#[inline]
+/// breakpoint and infinite where a peak acceleration vanishes. Always inlined: a call
+/// returns the 160-byte struct through memory (≈ 50 instructions of copies per evaluation),
+/// and inlined, the Newton on `f` drops the slope of `h` it does not use.
+#[inline(always)]
 pub(crate) fn cruise_point(pb: &PositionProblem, t: Real, x: Real) -> CruisePoint {
     let (h1, h2) = pb.halves(x);
     let jm = pb.lim.j_max;
