@@ -255,8 +255,10 @@ impl<const N: usize> OtgInput<N> {
         self.first_error()
     }
 
-    /// Whether [`Self::first_error`] finds nothing: the same conditions, and-ed without
-    /// early exit (`is_valid_is_first_error_free` checks the equivalence on random inputs).
+    /// A sufficient condition for [`Self::first_error`] to find nothing, cheap to evaluate:
+    /// and-ed without early exit, with one finiteness test per group of values (a sum is
+    /// finite only if every term is; a finite sum that overflows only sends the input to the
+    /// full scan). `is_valid_implies_no_error` checks it on random inputs.
     fn is_valid(&self) -> bool {
         let mut ok = self
             .minimum_duration
@@ -264,29 +266,28 @@ impl<const N: usize> OtgInput<N> {
         let position = self.control_interface == ControlInterface::Position;
         for i in 0..N {
             let lim = self.limits(i);
-            let state_finite = self.current_position[i].is_finite()
-                & self.current_velocity[i].is_finite()
-                & self.current_acceleration[i].is_finite()
-                & self.target_position[i].is_finite()
-                & self.target_velocity[i].is_finite()
-                & self.target_acceleration[i].is_finite();
-            let limits_ok = lim.v_max.is_finite()
-                & lim.a_max.is_finite()
-                & lim.j_max.is_finite()
-                & lim.v_min.is_finite()
-                & lim.a_min.is_finite()
-                & (lim.v_max > 0.0)
+            let (vf, af) = (self.target_velocity[i], self.target_acceleration[i]);
+            let state = self.current_position[i]
+                + self.current_velocity[i]
+                + self.current_acceleration[i]
+                + self.target_position[i]
+                + vf
+                + af;
+            // All positive once the signs hold: no cancellation hides an infinity.
+            let limits = lim.v_max + lim.a_max + lim.j_max - lim.v_min - lim.a_min;
+            let signs = (lim.v_max > 0.0)
                 & (lim.a_max > 0.0)
                 & (lim.j_max > 0.0)
                 & (lim.v_min < 0.0)
                 & (lim.a_min < 0.0);
-            let (vf, af) = (self.target_velocity[i], self.target_acceleration[i]);
             let v_before = vf - af * af.abs() / (2.0 * lim.j_max);
             let tol = 1e-12 * (1.0 + lim.v_max.abs().max(lim.v_min.abs()));
-            let target_ok = !((vf > lim.v_max) | (vf < lim.v_min))
-                & !((af > lim.a_max) | (af < lim.a_min))
-                & (!position | !((v_before > lim.v_max + tol) | (v_before < lim.v_min - tol)));
-            ok &= state_finite & limits_ok & (!self.enabled[i] | target_ok);
+            let target = (vf <= lim.v_max)
+                & (vf >= lim.v_min)
+                & (af <= lim.a_max)
+                & (af >= lim.a_min)
+                & (!position | ((v_before <= lim.v_max + tol) & (v_before >= lim.v_min - tol)));
+            ok &= state.is_finite() & limits.is_finite() & signs & (!self.enabled[i] | target);
         }
         ok
     }
@@ -408,11 +409,12 @@ mod tests {
         assert_eq!(OtgInput::<3>::default().validate(), Ok(()));
     }
 
-    /// The conjunction of `is_valid` against the field-by-field scan, on random inputs with
-    /// every kind of bad value (NaN, infinities, zero and wrong-signed limits, targets outside
-    /// or at their limits, disabled DOFs, both interfaces).
+    /// `is_valid` against the field-by-field scan, on random inputs with every kind of bad
+    /// value (NaN, infinities, zero and wrong-signed limits, targets outside or at their
+    /// limits, disabled DOFs, both interfaces): it never passes an invalid input, and it
+    /// passes every valid one of these (whose sums do not overflow).
     #[test]
-    fn is_valid_is_first_error_free() {
+    fn is_valid_implies_no_error() {
         let mut r = crate::math::SplitMix(29);
         let specials = [
             Real::NAN,
