@@ -265,37 +265,58 @@ impl PositionProblem {
     }
 
     /// The sorted breakpoints of `D` inside `(v_min, v_max)`, with both ends; returns the count.
+    ///
+    /// Each half has three breakpoints, already in ascending order: the start of its plateau
+    /// downwards, its change of direction and the start of its plateau upwards (for half 1
+    /// `v0 − (2·a_min² − a0²)/(2J) ≤ v0 + a0·|a0|/(2J) ≤ v0 + (2·a_max² − a0²)/(2J)`, since
+    /// `a_min ≤ a0 ≤ a_max`; likewise for half 2). So the two triples are merged, not
+    /// sorted by insertion, and the values outside `(v_min, v_max)` dropped, all without a
+    /// data-dependent branch.
     pub fn breakpoints(&self, out: &mut [Real; 8]) -> usize {
         let l = &self.lim;
         let j2 = 2.0 * l.j_max;
         let (v0, a0, vf, af) = (self.v0, self.a0, self.vf, self.af);
-        let inner = [
+        // The order holds in exact arithmetic; three compare-exchanges keep it whatever the
+        // rounding (or an acceleration a rounding outside its limits). `min` / `max` below
+        // are written as the selects of the `minsd` / `maxsd` instructions (no NaN here), so
+        // that they compile to those instead of branches.
+        let min = |x: Real, y: Real| if x < y { x } else { y };
+        let max = |x: Real, y: Real| if x > y { x } else { y };
+        let sorted = |lo: Real, mid: Real, hi: Real| {
+            let order = |x: Real, y: Real| (min(x, y), max(x, y));
+            let (lo, mid) = order(lo, mid);
+            let (mid, hi) = order(mid, hi);
+            let (lo, mid) = order(lo, mid);
+            [lo, mid, hi, Real::INFINITY]
+        };
+        let first = sorted(
+            v0 - (2.0 * l.a_min * l.a_min - a0 * a0) / j2,
             v0 + a0 * a0.abs() / j2,
             v0 + (2.0 * l.a_max * l.a_max - a0 * a0) / j2,
-            v0 - (2.0 * l.a_min * l.a_min - a0 * a0) / j2,
+        );
+        let second = sorted(
+            vf - (2.0 * l.a_max * l.a_max - af * af) / j2,
             vf - af * af.abs() / j2,
             vf + (2.0 * l.a_min * l.a_min - af * af) / j2,
-            vf - (2.0 * l.a_max * l.a_max - af * af) / j2,
-        ];
+        );
+        // Merge (each triple ends in +∞, so that an exhausted one is never taken).
+        let mut merged = [0.0; 6];
+        let (mut i, mut j) = (0, 0);
+        for m in &mut merged {
+            let (x, y) = (first[i & 3], second[j & 3]);
+            let take_first = x <= y;
+            *m = min(x, y);
+            i += usize::from(take_first);
+            j += usize::from(!take_first);
+        }
         out[0] = l.v_min;
         let mut n = 1;
-        for x in inner {
-            if x > l.v_min && x < l.v_max {
-                out[n] = x;
-                n += 1;
-            }
+        for x in merged {
+            out[n] = x;
+            n += usize::from(x > l.v_min && x < l.v_max);
         }
         out[n] = l.v_max;
-        n += 1;
-        // Insertion sort (n ≤ 8).
-        for i in 1..n {
-            let mut k = i;
-            while k > 0 && out[k - 1] > out[k] {
-                out.swap(k - 1, k);
-                k -= 1;
-            }
-        }
-        n
+        n + 1
     }
 }
 
@@ -855,6 +876,64 @@ mod tests {
             a_min: -1.0,
             j_max: 1.0,
         }
+    }
+
+    /// The breakpoints filtered and sorted one by one (the path before the merge).
+    fn breakpoints_by_sorting(pb: &PositionProblem, out: &mut [Real; 8]) -> usize {
+        let l = &pb.lim;
+        let j2 = 2.0 * l.j_max;
+        let (v0, a0, vf, af) = (pb.v0, pb.a0, pb.vf, pb.af);
+        let inner = [
+            v0 + a0 * a0.abs() / j2,
+            v0 + (2.0 * l.a_max * l.a_max - a0 * a0) / j2,
+            v0 - (2.0 * l.a_min * l.a_min - a0 * a0) / j2,
+            vf - af * af.abs() / j2,
+            vf + (2.0 * l.a_min * l.a_min - af * af) / j2,
+            vf - (2.0 * l.a_max * l.a_max - af * af) / j2,
+        ];
+        out[0] = l.v_min;
+        let mut n = 1;
+        for x in inner {
+            if x > l.v_min && x < l.v_max {
+                out[n] = x;
+                n += 1;
+            }
+        }
+        out[n] = l.v_max;
+        n += 1;
+        out[..n].sort_by(Real::total_cmp);
+        n
+    }
+
+    #[test]
+    fn merged_breakpoints_equal_the_sorted_ones() {
+        // Random problems, some with the accelerations at their limits (or outside them by a
+        // rounding), equal breakpoints of both halves or breakpoints at the velocity limits:
+        // the same values, bit for bit.
+        let mut r = crate::math::SplitMix(3);
+        let mut inner = 0;
+        for i in 0..100_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            match i % 6 {
+                0 => pb.a0 = pb.lim.a_max,
+                1 => pb.af = pb.lim.a_min,
+                2 => (pb.vf, pb.af) = (pb.v0, (-pb.a0).clamp(pb.lim.a_min, pb.lim.a_max)),
+                3 => {
+                    let direct = pb.v0 + pb.a0 * pb.a0.abs() / (2.0 * pb.lim.j_max);
+                    pb.lim.v_max = direct.max(0.01);
+                }
+                4 => (pb.a0, pb.af) = (pb.lim.a_min, pb.lim.a_max),
+                _ => pb.a0 = pb.lim.a_max * (1.0 + 4.0 * Real::EPSILON),
+            }
+            let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
+            let (na, nb) = (pb.breakpoints(&mut a), breakpoints_by_sorting(&pb, &mut b));
+            assert_eq!(na, nb, "{pb:?}: {a:?} vs {b:?}");
+            for (x, y) in a[..na].iter().zip(&b[..nb]) {
+                assert_eq!(x.to_bits(), y.to_bits(), "{pb:?}: {a:?} vs {b:?}");
+            }
+            inner += na - 2;
+        }
+        assert!(inner > 200_000, "{inner}");
     }
 
     #[test]
