@@ -208,6 +208,16 @@ pub fn check_trajectory<const N: usize, S: Sampled<N>>(
             if !released[dof] {
                 released[dof] = is_safe(case, dof, v[dof], a[dof]);
             }
+            if !released[dof] && position {
+                let (lo, hi) = unsafe_start_velocity_range(case, dof);
+                if v[dof] > hi + tol_limit(hi) || v[dof] < lo - tol_limit(lo) {
+                    return Err(format!(
+                        "velocity {} of DOF {dof} at t = {t} (before a safe state) outside \
+                         [{lo}, {hi}], the limits widened only by what the start forces",
+                        v[dof]
+                    ));
+                }
+            }
             if released[dof] {
                 if position && (v[dof] > vmax + tol_limit(vmax) || v[dof] < vmin - tol_limit(vmin))
                 {
@@ -361,6 +371,22 @@ pub fn is_safe<const N: usize>(case: &Case<N>, dof: usize, v: f64, a: f64) -> bo
     let lo = vmin - tol(1e-12, vmin);
     let hi = vmax + tol(1e-12, vmax);
     (lo..=hi).contains(&v) && (lo..=hi).contains(&v_at_a_zero)
+}
+
+/// The velocity range a trajectory from the start of `dof` may use before its first safe
+/// state: the limits, widened only by what the start forces. Bringing the acceleration to zero
+/// at full jerk gives the smallest unavoidable excursion, `v0 + a0·|a0| / (2·j_max)`; from there
+/// (or from a start velocity beyond a limit) a brake returns to the limit it left without
+/// crossing the other one. Before session 8 a head profile from such a start swung past the
+/// *opposite* velocity limit (e.g. to -0.54 with v_min = -0.112, target_va case 22621 of the
+/// 1 M run) and was counted "shorter than rsruckig": only [`is_safe`] guarded this part, and
+/// the state was never safe during the swing.
+pub fn unsafe_start_velocity_range<const N: usize>(case: &Case<N>, dof: usize) -> (f64, f64) {
+    let (v0, a0) = (case.v0[dof], case.a0[dof]);
+    let forced = v0 + a0 * a0.abs() / (2.0 * case.jmax[dof]);
+    let lo = case.vmin_of(dof).min(v0).min(forced);
+    let hi = case.vmax[dof].max(v0).max(forced);
+    (lo, hi)
 }
 
 /// Checks the per-cycle invariants of one output against the previous state: finite, limits
