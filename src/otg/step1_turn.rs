@@ -962,6 +962,26 @@ mod tests {
         let tp_end = (v_lim - lim_a * lim_a.abs() / (2.0 * l.j_max) - v1) / lim_a;
         Some(((sg * (sg * pb.a0).max(0.0), lim_a), tp_end))
     }
+
+    /// Problem `i` of one of the path-count kinds: `random` (`PositionProblem::random` with a
+    /// third of them scaled to near rest), `wide` or `near_degenerate` ([`family_like`]).
+    fn problem_of_kind(kind: &str, i: usize, r: &mut crate::math::SplitMix) -> PositionProblem {
+        match kind {
+            "random" => {
+                let mut pb = PositionProblem::random(r);
+                pb.dp *= 0.3;
+                if i.is_multiple_of(3) {
+                    for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
+                        *x *= 1e-6;
+                    }
+                }
+                pb
+            }
+            "wide" => family_like(r, false),
+            _ => family_like(r, true),
+        }
+    }
+
     /// A problem drawn like the `wide` family of `tests/otg_families.rs` (state and target
     /// velocity / acceleration each present with its probability there, a valid target) or,
     /// with `near_degenerate`, like that family (everything but the limits at most `1e-6`,
@@ -1020,20 +1040,7 @@ mod tests {
             WORK.with(|c| c.set(TurnWork::default()));
             let mut kept = [0usize; 3];
             for i in 0..cases {
-                let pb = match kind {
-                    "random" => {
-                        let mut pb = PositionProblem::random(&mut r);
-                        pb.dp *= 0.3;
-                        if i % 3 == 0 {
-                            for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
-                                *x *= 1e-6;
-                            }
-                        }
-                        pb
-                    }
-                    "wide" => family_like(&mut r, false),
-                    _ => family_like(&mut r, true),
-                };
+                let pb = problem_of_kind(kind, i, &mut r);
                 let Some(s) = step1(&pb) else { continue };
                 // What the valid head / tail roots are: the same profile as another family's
                 // candidate (same duration), or a profile of their own, shorter than every
@@ -1518,20 +1525,7 @@ mod tests {
         for kind in ["random", "wide", "near_degenerate"] {
             let (mut solved, mut tests, mut skips) = (0, 0, 0);
             for i in 0..cases {
-                let mut pb = match kind {
-                    "random" => {
-                        let mut pb = PositionProblem::random(&mut r);
-                        pb.dp *= 0.3;
-                        if i % 3 == 0 {
-                            for x in [&mut pb.v0, &mut pb.a0, &mut pb.vf, &mut pb.af, &mut pb.dp] {
-                                *x *= 1e-6;
-                            }
-                        }
-                        pb
-                    }
-                    "wide" => family_like(&mut r, false),
-                    _ => family_like(&mut r, true),
-                };
+                let mut pb = problem_of_kind(kind, i, &mut r);
                 let all = step1(&pb);
                 pb.optimum_only = true;
                 WORK.with(|c| c.set(TurnWork::default()));
