@@ -103,38 +103,16 @@ fn check_any(v: &serde_json::Value) -> Result<(), String> {
     }
 }
 
-/// Fixture cases with a known open defect, each with the error the checker must still give.
-/// `target_va 452779` (found in session 8 by the stricter check before a safe state,
-/// `unsafe_start_velocity_range`): DOF 1 starts at v = 0.208, a = −2.24, is forced down to
-/// −1.04 (below v_min = −0.338), and its own profile (not synchronized) then rises 2.4 % past
-/// the *opposite* limit (v = 0.3455 against v_max = 0.3376) before its first safe state; Ruckig
-/// reaches the same duration within the limits. The session-7 code gave the same trajectory.
-/// Listed so that the test fails as soon as the behaviour changes: a fix removes the entry.
-const KNOWN_DEFECTS: &[(&str, &str)] = &[(
-    "target_va 452779",
-    "velocity 0.3376931886431754 of DOF 1 at t = 2.685 (before a safe state)",
-)];
-
 #[test]
 fn long_run_cases() {
     let text = include_str!("fixtures/otg_long_run.jsonl");
     let mut n = 0;
-    let mut known = 0;
     for line in text.lines() {
         let v: serde_json::Value = serde_json::from_str(line).expect("fixture line");
         n += 1;
-        let defect = KNOWN_DEFECTS.iter().find(|(id, _)| v["id"] == *id);
-        match (check_any(&v), defect) {
-            (Ok(()), None) => {}
-            (Err(e), Some((_, expected))) if e.starts_with(expected) => known += 1,
-            (Ok(()), Some((id, _))) => panic!("{id} passes now: remove it from KNOWN_DEFECTS"),
-            (Err(e), _) => panic!("{} (was: {}): {e}\n    input: {line}", v["id"], v["was"]),
+        if let Err(e) = check_any(&v) {
+            panic!("{} (was: {}): {e}\n    input: {line}", v["id"], v["was"]);
         }
     }
     assert!(n >= 20, "{n}");
-    assert_eq!(
-        known,
-        KNOWN_DEFECTS.len(),
-        "a known defect's fixture line is missing"
-    );
 }

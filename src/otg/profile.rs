@@ -252,17 +252,25 @@ impl Profile {
     /// jerk. A segment starting within the tolerance stays in the main part, so a brake that
     /// ends at the limit up to rounding does not exempt the following segments from the limit
     /// check (tracking episode 2083 of the 10 M run: a brake ending 1 ulp above `v_max`
-    /// exempted a main profile that peaked 8 % above it).
+    /// exempted a main profile that peaked 8 % above it). Nor does a segment that carries the
+    /// velocity back past the *opposite* limit, at its end or at an interior extremum
+    /// (regression fixture `target_va 452779`: a main profile starting 0.0127 below `v_min` on
+    /// its way up was absorbed whole and peaked 2.4 % above `v_max`).
     #[inline]
     pub fn absorb_outside_start(&mut self, v_min: Real, v_max: Real) {
         let tol_v = velocity_tolerance(v_min, v_max);
         while self.brake_count < self.count {
             let (k, v) = (self.brake_count, self.v[self.brake_count]);
             let next = self.v[k + 1];
+            // The velocity extremum inside the segment, if any (where the acceleration is zero).
+            let (a, j) = (self.a[k], self.j[k]);
+            let r = -a / j;
+            let interior = r > 0.0 && r < self.t[k + 1] - self.t[k];
+            let vx = if interior { v + 0.5 * a * r } else { next };
             let back = if v > v_max + tol_v {
-                next <= v
+                next <= v && next.min(vx) >= v_min - tol_v
             } else if v < v_min - tol_v {
-                next >= v
+                next >= v && next.max(vx) <= v_max + tol_v
             } else {
                 false
             };
@@ -356,6 +364,25 @@ mod tests {
         r.absorb_outside_start(-1.0, 1.0);
         assert_eq!(r.brake_count, 0);
         assert!(!r.within_limits(-1.0, 1.0, -1.0, 1.0));
+
+        // Outside below and carried back past the opposite limit, at the segment's end (`u`) or
+        // at its interior extremum (`w`): not a brake, and not within the limits.
+        let mut u = Profile::start(0.0, -1.1, 2.0);
+        u.push(0.0, 1.2);
+        u.absorb_outside_start(-1.0, 1.0);
+        assert_eq!(u.brake_count, 0, "{:?}", &u.v[..2]);
+        assert!(!u.within_limits(-1.0, 1.0, -3.0, 3.0));
+        let mut w = Profile::start(0.0, -1.1, 2.2);
+        w.push(-1.0, 3.4);
+        assert!(w.v[1] < 1.0 && w.v[1] > w.v[0], "{:?}", &w.v[..2]);
+        w.absorb_outside_start(-1.0, 1.0);
+        assert_eq!(w.brake_count, 0);
+        assert!(!w.within_limits(-1.0, 1.0, -3.0, 3.0));
+        // Coming back into the band without passing the far limit is still absorbed.
+        let mut x = Profile::start(0.0, -1.1, 1.0);
+        x.push(-1.0, 1.0);
+        x.absorb_outside_start(-1.0, 1.0);
+        assert_eq!(x.brake_count, 1, "{:?}", &x.v[..2]);
     }
 
     /// A used profile restarted in place is the fresh one: equal, same samples, and the same
