@@ -262,11 +262,9 @@ impl Profile {
         while self.brake_count < self.count {
             let (k, v) = (self.brake_count, self.v[self.brake_count]);
             let next = self.v[k + 1];
-            // The velocity extremum inside the segment, if any (where the acceleration is zero).
-            let (a, j) = (self.a[k], self.j[k]);
-            let r = -a / j;
-            let interior = r > 0.0 && r < self.t[k + 1] - self.t[k];
-            let vx = if interior { v + 0.5 * a * r } else { next };
+            let (interior, vx) =
+                interior_extremum(v, self.a[k], self.j[k], self.t[k + 1] - self.t[k]);
+            let vx = if interior { vx } else { next };
             let back = if v > v_max + tol_v {
                 next <= v && next.min(vx) >= v_min - tol_v
             } else if v < v_min - tol_v {
@@ -300,8 +298,8 @@ impl Profile {
         // Segment `k` of the main part: its start state, jerk and start / end times (slices,
         // so that the loop needs no bounds checks). Every condition is evaluated and and-ed
         // without early exit (a rejection is rare; data-dependent exits were ≈ 6 mispredicted
-        // branches per call). A segment without jerk needs no test of its own: `r = −a/j` is
-        // then infinite or NaN, never inside `(0, dur)`.
+        // branches per call). A segment without jerk needs no test of its own (see
+        // `interior_extremum`).
         let segments = self.v[b..n]
             .iter()
             .zip(&self.a[b..n])
@@ -309,14 +307,21 @@ impl Profile {
             .zip(self.t[b..=n].windows(2));
         let mut ok = inside(self.v[n], self.a[n]);
         for (((&v, &a), &j), t) in segments {
-            let r = -a / j;
-            let vx = v + a * r / 2.0;
-            let interior = (r > 0.0) & (r < t[1] - t[0]);
+            let (interior, vx) = interior_extremum(v, a, j, t[1] - t[0]);
             let outside = (vx > v_max + tol_v) | (vx < v_min - tol_v);
             ok &= inside(v, a) & !(interior & outside);
         }
         ok
     }
+}
+
+/// Whether a segment (start velocity `v`, acceleration `a`, jerk `j`, duration `dur`) has a
+/// velocity extremum strictly inside it, where its acceleration is zero, and the velocity there.
+/// Without jerk `r = −a/j` is infinite or NaN, never inside `(0, dur)`.
+#[inline]
+fn interior_extremum(v: Real, a: Real, j: Real, dur: Real) -> (bool, Real) {
+    let r = -a / j;
+    ((r > 0.0) & (r < dur), v + a * r / 2.0)
 }
 
 #[cfg(test)]
