@@ -100,7 +100,8 @@ impl PeakHalf {
     #[inline(always)]
     pub fn at(&self, vp: Real) -> HalfAt {
         let dv = vp - self.v0;
-        let d = if dv >= self.direct {
+        // The tie `dv = direct` as in `transition`: the direction of `a0`.
+        let d = if (dv > self.direct) | ((dv == self.direct) & (self.a0 >= 0.0)) {
             &self.up
         } else {
             &self.down

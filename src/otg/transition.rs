@@ -46,7 +46,11 @@ pub(crate) fn transition(
     let dv = vt - v0;
     let inv_j = 1.0 / jm;
     let direct = (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
-    let up = dv >= direct;
+    // At `dv = direct` the transition is one jerk segment from `a0` to `at`, which only the
+    // direction of `a0 + at` writes with its peak at `a0` or `at` (the other one's peak is
+    // `√sq` with `sq` at zero, so the rounding of `sq` becomes `√ε` in the durations, or,
+    // with `a0`, `at` of one sign, it passes zero twice: a longer profile).
+    let up = (dv > direct) | ((dv == direct) & (a0 + at >= 0.0));
     // The direction and the plateau are selected by value, not by branches: which case a
     // transition is in depends on the data (mispredicted about once in two calls), and every
     // case takes the same few operations.
@@ -198,7 +202,8 @@ mod tests {
             let tr = transition(v0, a0, vt, at, a_max, a_min, jm);
             // The same arithmetic with `f64::max`.
             let inv_j = 1.0 / jm;
-            let up = vt - v0 >= (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
+            let direct = (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
+            let up = vt - v0 > direct || (vt - v0 == direct && a0 + at >= 0.0);
             let (s, lim) = if up { (1.0, a_max) } else { (-1.0, -a_min) };
             let (b0, bt, dvs) = (s * a0, s * at, s * (vt - v0));
             let sq = 0.5 * (b0 * b0 + bt * bt) + jm * dvs;
@@ -229,6 +234,42 @@ mod tests {
             clamped += usize::from(tr.t.contains(&0.0));
         }
         assert!(clamped > 1000, "{clamped}");
+    }
+
+    #[test]
+    fn the_tie_is_one_jerk_segment() {
+        // At `vt − v0 = direct` the transition is the one jerk segment from `a0` to `at`
+        // (duration `|at − a0|/J`); the tie's direction is that of `a0 + at` (the other one
+        // passes zero twice when `a0`, `at` share a sign, or takes `√sq` of a rounding-level
+        // `sq`). Equal states (every fourth draw) need nothing.
+        let mut r = crate::math::SplitMix(17);
+        let mut same_sign = 0;
+        for _ in 0..20_000 {
+            let a_max = r.range([0.05, 5.0]);
+            let a_min = -r.range([0.05, 5.0]);
+            let jm = r.range([0.1, 50.0]);
+            let v0 = r.range([-3.0, 3.0]);
+            let a0 = r.range([a_min, a_max]);
+            let at = if r.uniform() < 0.25 {
+                a0
+            } else {
+                r.range([a_min, a_max])
+            };
+            let direct = (a0 + at) * 0.5 * (at - a0).abs() * (1.0 / jm);
+            let vt = v0 + direct;
+            if vt - v0 != direct {
+                continue;
+            }
+            same_sign += usize::from(a0 * at > 0.0);
+            let tr = transition(v0, a0, vt, at, a_max, a_min, jm);
+            let one = (at - a0).abs() / jm;
+            assert!(
+                (tr.duration - one).abs() <= 1e-12 * (1.0 + one),
+                "{v0} {a0} {vt} {at} {jm}: {} instead of {one}",
+                tr.duration
+            );
+        }
+        assert!(same_sign > 5_000, "{same_sign}");
     }
 
     #[test]
