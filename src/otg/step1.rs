@@ -21,7 +21,10 @@
 //! by [`transition`]. The head / tail families are searched only where they
 //! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
 //! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
-//! ranges, from which `blocked.rs` decides the blocked intervals gap by gap. The calculator
+//! ranges, from which `blocked.rs` decides the blocked intervals gap by gap. A target at rest
+//! (`vf = af = 0`) has no blocked interval (any longer duration: arrive, then wait), so there
+//! only the optimum is searched: the extreme root of `D(vp) = Δp` on the side of the target
+//! from the quickest stop, the scan stopping at it ([`rest_peak`]). The calculator
 //! calls [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the
 //! candidate array on return).
 
@@ -127,6 +130,28 @@ impl PositionProblem {
                 a_max: -l.a_min,
                 a_min: -l.a_max,
                 ..*l
+            },
+        }
+    }
+
+    /// This problem mirrored in velocity (every state, the displacement and the limits
+    /// negated): its peak profile at `-vp` is this one's at `vp` with every sign turned.
+    pub fn negated(&self) -> Self {
+        let l = &self.lim;
+        Self {
+            v0: -self.v0,
+            a0: -self.a0,
+            vf: -self.vf,
+            af: -self.af,
+            dp: -self.dp,
+            p_tol: self.p_tol,
+            optimum_only: self.optimum_only,
+            lim: Limits {
+                v_max: -l.v_min,
+                v_min: -l.v_max,
+                a_max: -l.a_min,
+                a_min: -l.a_max,
+                j_max: l.j_max,
             },
         }
     }
@@ -680,9 +705,80 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
         }
     }
 
+    // A target at rest has no blocked interval (any longer duration: arrive, then wait), so
+    // only the time-optimal candidate is wanted.
+    search(pb, s, pb.vf == 0.0 && pb.af == 0.0);
+
+    if s.count == 0 {
+        *out = None;
+        return;
+    }
+    let mut best = 0;
+    for k in 1..s.count {
+        if s.candidates[k].duration < s.candidates[best].duration {
+            best = k;
+        }
+    }
+    s.best = best;
+}
+
+/// The candidates of the peak and turn families into `s`. With `rest` (a target at rest, which
+/// has no blocked interval) only the time-optimal one is wanted: the peak family gives only its
+/// extreme root ([`rest_peak`]) and the turn families are searched as with
+/// [`PositionProblem::optimum_only`].
+fn search(pb: &PositionProblem, s: &mut Step1, rest: bool) {
+    let l = pb.lim;
+    if rest {
+        rest_peak(pb, s);
+    } else {
+        let ev = PeakEval::new(pb);
+        let (g_lo, t_lo) = ev.eval(l.v_min);
+        let (g_hi, t_hi) = ev.eval(l.v_max);
+        // Cruise candidates at the velocity limits.
+        if g_hi < 0.0 {
+            let tc = -g_hi / l.v_max;
+            s.add(Candidate {
+                family: Family::Peak,
+                vp: l.v_max,
+                tc,
+                duration: t_hi + tc,
+            });
+        }
+        if g_lo > 0.0 {
+            let tc = -g_lo / l.v_min;
+            s.add(Candidate {
+                family: Family::Peak,
+                vp: l.v_min,
+                tc,
+                duration: t_lo + tc,
+            });
+        }
+        peak_roots(pb, &ev, s, g_lo, g_hi, false);
+    }
+
+    // Profiles whose acceleration turns without passing through zero.
+    if pb.a0 != 0.0 || pb.af != 0.0 {
+        let pb = PositionProblem {
+            optimum_only: pb.optimum_only || rest,
+            ..*pb
+        };
+        turn_families(&pb, s, Step1::add);
+    }
+}
+
+/// The roots of `D(vp) = Δp` on `[v_min, v_max]` into `s` (`g_lo`, `g_hi`: `D − Δp` at the
+/// ends), in ascending order; with `first_only` it stops after the first one added.
+fn peak_roots(
+    pb: &PositionProblem,
+    ev: &PeakEval,
+    s: &mut Step1,
+    g_lo: Real,
+    g_hi: Real,
+    first_only: bool,
+) {
+    let l = pb.lim;
     let mut pts = [0.0; 8];
     let n = pb.breakpoints(&mut pts);
-    let ev = PeakEval::new(pb);
     // The last evaluation `(vp, T)`: a root is its last evaluated point, whose duration is
     // then reused.
     let last = core::cell::Cell::new((Real::NAN, Real::NAN));
@@ -691,28 +787,6 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
         last.set((x, t));
         r
     };
-
-    // Cruise candidates at the velocity limits.
-    let (g_hi, t_hi) = ev.eval(l.v_max);
-    if g_hi < 0.0 {
-        let tc = -g_hi / l.v_max;
-        s.add(Candidate {
-            family: Family::Peak,
-            vp: l.v_max,
-            tc,
-            duration: t_hi + tc,
-        });
-    }
-    let (g_lo, t_lo) = ev.eval(l.v_min);
-    if g_lo > 0.0 {
-        let tc = -g_lo / l.v_min;
-        s.add(Candidate {
-            family: Family::Peak,
-            vp: l.v_min,
-            tc,
-            duration: t_lo + tc,
-        });
-    }
 
     // Roots of D(vp) = Δp, piece by piece. A piece on which interval bounds of the closed-form
     // slope show one sign (see [`monotone_sign`]) is monotone; consecutive monotone pieces of
@@ -759,8 +833,13 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
         }
         *at = (xb, gb, sign_of(gb));
     };
+    let base = s.count;
+    let done = |s: &Step1| first_only && s.count > base;
     if at.1 == 0.0 {
         root(s, at.0);
+        if done(s) {
+            return;
+        }
     }
     // The pending monotone run ends at run_end with direction run_sign (0: none pending).
     let mut run_sign = 0.0;
@@ -779,6 +858,9 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
         }
         if run_sign != 0.0 {
             step(s, &mut at, run_end, run_sign);
+            if done(s) {
+                return;
+            }
         }
         if sign != 0.0 {
             run_sign = sign;
@@ -802,29 +884,49 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
             let xb = if i < ns { sp[i] } else { hi };
             let dir = slope_sign(&h1, &h2, 0.5 * (at.0 + xb));
             step(s, &mut at, xb, dir);
+            if done(s) {
+                return;
+            }
         }
         run_end = hi;
     }
     if run_sign != 0.0 {
         step(s, &mut at, run_end, run_sign);
     }
+}
 
-    // Profiles whose acceleration turns without passing through zero.
-    if pb.a0 != 0.0 || pb.af != 0.0 {
-        turn_families(pb, s, Step1::add);
-    }
-
-    if s.count == 0 {
-        *out = None;
+/// The peak candidate of a target at rest (`vf = af = 0`), which has no blocked interval:
+/// with `g(0) = D(0) − Δp` (the quickest stop, `vp = 0`, short of the target when negative)
+/// the time-optimal peak profile is the largest root of `D(vp) = Δp` (the cruise at `v_max`
+/// when `D(v_max) < Δp`) when `g(0) < 0`, else the smallest (the cruise at `v_min` when
+/// `D(v_min) > Δp`). The largest is searched as the smallest of the negated problem, whose
+/// scan stops at its first root. (Tested against the whole search,
+/// `rest_target_takes_the_extreme_root`.)
+fn rest_peak(pb: &PositionProblem, s: &mut Step1) {
+    let g0 = PeakEval::new(pb).eval(0.0).0;
+    let sign: Real = if g0 < 0.0 { -1.0 } else { 1.0 };
+    let q = if g0 < 0.0 { pb.negated() } else { *pb };
+    let ev = PeakEval::new(&q);
+    let l = q.lim;
+    let (g_lo, t_lo) = ev.eval(l.v_min);
+    if g_lo > 0.0 {
+        let tc = -g_lo / l.v_min;
+        s.add(Candidate {
+            family: Family::Peak,
+            vp: sign * l.v_min,
+            tc,
+            duration: t_lo + tc,
+        });
         return;
     }
-    let mut best = 0;
-    for k in 1..s.count {
-        if s.candidates[k].duration < s.candidates[best].duration {
-            best = k;
+    let g_hi = ev.eval(l.v_max).0;
+    let first = s.count;
+    peak_roots(&q, &ev, s, g_lo, g_hi, true);
+    if sign < 0.0 {
+        for c in &mut s.candidates[first..s.count] {
+            c.vp = -c.vp;
         }
     }
-    s.best = best;
 }
 
 /// Final-state tolerances of a candidate (those of the peer): position [unit], velocity
@@ -875,6 +977,85 @@ mod tests {
             a_min: -1.0,
             j_max: 1.0,
         }
+    }
+
+    /// The shortest candidate duration of `s` (infinite when it has none).
+    fn shortest(s: &Step1) -> Real {
+        s.candidates[..s.count]
+            .iter()
+            .map(|c| c.duration)
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    #[test]
+    fn rest_target_takes_the_extreme_root() {
+        // A target at rest: the search for the optimum alone (`rest_peak`: the extreme root on
+        // the side of the target from the quickest stop, the scan stopping at it; the turn
+        // families under the optimum-only bound) gives the shortest duration of the whole
+        // search, on random starts (a0 = 0 in half of them; some start velocities forced
+        // past a limit by the start acceleration) over random asymmetric limits.
+        let mut r = crate::math::SplitMix(53);
+        let (mut n, mut identical, mut multi, mut cruise, mut turn) = (0, 0, 0, 0, 0);
+        let mut worst: Real = 0.0;
+        for _ in 0..300_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            pb.vf = 0.0;
+            pb.af = 0.0;
+            let u = r.uniform();
+            if u < 0.5 {
+                pb.a0 = 0.0;
+            } else if u < 0.6 {
+                // What a brake hands over: the velocity still past a limit, the acceleration
+                // at the limit that brings it back.
+                let l = pb.lim;
+                if r.uniform() < 0.5 {
+                    (pb.v0, pb.a0) = (l.v_max * (1.0 + 0.5 * r.uniform()), l.a_min);
+                } else {
+                    (pb.v0, pb.a0) = (l.v_min * (1.0 + 0.5 * r.uniform()), l.a_max);
+                }
+            }
+            let (mut full, mut fast) = (Step1::default(), Step1::default());
+            search(&pb, &mut full, false);
+            search(&pb, &mut fast, true);
+            assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
+            if full.count == 0 {
+                continue;
+            }
+            n += 1;
+            let (tf, tq) = (shortest(&full), shortest(&fast));
+            assert!(
+                (tf - tq).abs() <= 1e-9 * tf,
+                "{pb:?}: {tq} instead of {tf}\nfull {:?}\nfast {:?}",
+                &full.candidates[..full.count],
+                &fast.candidates[..fast.count]
+            );
+            identical += usize::from(tf == tq);
+            worst = worst.max((tf - tq).abs() / tf);
+            let peaks = |s: &Step1| {
+                s.candidates[..s.count]
+                    .iter()
+                    .filter(|c| c.family == Family::Peak)
+                    .count()
+            };
+            multi += usize::from(peaks(&full) > 1);
+            assert!(peaks(&fast) <= 1, "{pb:?}");
+            let best = full.candidates[..full.count]
+                .iter()
+                .find(|c| c.duration == tf)
+                .unwrap();
+            cruise += usize::from(best.family == Family::Peak && best.tc > 0.0);
+            turn += usize::from(best.family != Family::Peak);
+        }
+        // The draw covers every case: several peak roots, cruise and turning optima.
+        assert!(n > 290_000, "{n}");
+        assert!(
+            multi > 2_000 && cruise > 100_000 && turn > 500,
+            "{multi} {cruise} {turn}"
+        );
+        // Bit-identical but for the roots the negated problem's Newton reaches from the other
+        // side (within the rounding: 98.98 % identical, worst 2.8e-14 relative at seed 53).
+        assert!(identical * 100 > 95 * n, "{identical} of {n}");
+        assert!(worst < 1e-11, "{worst}");
     }
 
     /// The breakpoints filtered and sorted one by one (the path before the merge).
