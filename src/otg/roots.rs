@@ -341,22 +341,43 @@ pub(crate) fn monotone_root(
         } else {
             (b, fb) = (x, g);
         }
-        let newton = x - g / d;
-        let next = if newton > a && newton < b {
-            newton
-        } else {
-            0.5 * (a + b)
-        };
         if b - a <= 2.0 * Real::EPSILON * a.abs().max(b.abs()) {
             break;
         }
-        if (next - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
+        // The Newton step itself decides convergence, before the bracket test: at the root
+        // `x` has just become a bracket end, where a step below the resolution of `x` is
+        // outside the open bracket (a bisection then restarted the search from its middle:
+        // up to 50 evaluations, wide case 9505).
+        let newton = x - g / d;
+        if (newton - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
             if g.abs() <= 64.0 * noise {
                 return (x, t, g);
             }
+            // The rounding of `g` can exceed that estimate (differences of larger terms), and
+            // a huge slope (a vanishing turning peak `u`) makes any step tiny: a sign change
+            // within the resolution towards the root tells the two apart, else bisect.
+            let towards = if (g < 0.0) == rising { 1.0 } else { -1.0 };
+            let xr = x + towards * 2.0 * Real::EPSILON * a.abs().max(b.abs());
+            if xr > a && xr < b {
+                let (gr, tr, _, _) = f(xr);
+                if (gr < 0.0) != (g < 0.0) {
+                    return if gr.abs() < g.abs() {
+                        (xr, tr, gr)
+                    } else {
+                        (x, t, g)
+                    };
+                }
+                if (gr < 0.0) == rising {
+                    (a, fa) = (xr, gr);
+                } else {
+                    (b, fb) = (xr, gr);
+                }
+            }
             x = 0.5 * (a + b);
+        } else if newton > a && newton < b {
+            x = newton;
         } else {
-            x = next;
+            x = 0.5 * (a + b);
         }
     }
     // A bracket end never evaluated here (an end of the range) may be closer.
@@ -540,5 +561,44 @@ mod tests {
         );
         assert!((r - 0.3).abs() < 1e-12);
         assert!(n <= MAX_ITERATIONS);
+    }
+
+    #[test]
+    fn monotone_root_stops_at_the_rounding_floor() {
+        // `g` rounded to steps of 1e-14 (about one ulp of `x` times the slope 55; never 0),
+        // with a rounding estimate 500 times too small, as step 1's `D − Δp` can be (wide case
+        // 9787): the Newton step at the root is below the resolution of `x` while `|g|`
+        // stays above the estimate. The sign change one resolution step away shows the root
+        // (before: a bisection restarted the search, 50 evaluations). On a huge slope near a
+        // vanishing peak (`g = √x − c`, slope → ∞ at 0) a tiny step far from the root still
+        // bisects.
+        for (k, r) in [0.3, 1.006_142_572_771_06, 2.5].into_iter().enumerate() {
+            for side in [false, true] {
+                let evals = core::cell::Cell::new(0);
+                let g = |x: Real| {
+                    evals.set(evals.get() + 1);
+                    let y = ((55.0 * (x - r) / 1e-14).floor() + 0.5) * 1e-14;
+                    (y, x, 55.0, 1e-17)
+                };
+                let (a, b) = if side {
+                    (r - 0.3, r + 1e-3)
+                } else {
+                    (r - 1e-3, r + 0.2)
+                };
+                let (x, _, _) = monotone_root(g, a, b, g(a).0, g(b).0);
+                assert!(
+                    (x - r).abs() <= 4.0 * Real::EPSILON * r,
+                    "{k} {side}: {x} vs {r}"
+                );
+                assert!(evals.get() <= 14, "{k} {side}: {} evaluations", evals.get());
+            }
+        }
+        let c = 0.2;
+        let g = |x: Real| {
+            let u = x.max(0.0).sqrt();
+            (u - c, x, 0.5 / u, 1e-17)
+        };
+        let (x, _, _) = monotone_root(g, 0.0, 1.0, -c, 1.0 - c);
+        assert!((x - c * c).abs() <= 1e-12, "{x}");
     }
 }
