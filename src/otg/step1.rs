@@ -903,10 +903,14 @@ fn peak_roots(
 /// scan stops at its first root. (Tested against the whole search,
 /// `rest_target_takes_the_extreme_root`.)
 fn rest_peak(pb: &PositionProblem, s: &mut Step1) {
-    let g0 = PeakEval::new(pb).eval(0.0).0;
+    let ev = PeakEval::new(pb);
+    let g0 = ev.eval(0.0).0;
     let sign: Real = if g0 < 0.0 { -1.0 } else { 1.0 };
-    let q = if g0 < 0.0 { pb.negated() } else { *pb };
-    let ev = PeakEval::new(&q);
+    let (q, ev) = if g0 < 0.0 {
+        (pb.negated(), ev.negated())
+    } else {
+        (*pb, ev)
+    };
     let l = q.lim;
     let (g_lo, t_lo) = ev.eval(l.v_min);
     if g_lo > 0.0 {

@@ -69,29 +69,74 @@ pub(crate) struct HalfAt {
     pub slope: Real,
 }
 
+/// What both halves of one problem share: `1/J`, `J/12` and the reciprocals of the two
+/// acceleration limits (the halves mirror the limits, so these four divisions serve both).
+#[derive(Clone, Copy, Debug)]
+struct Shared {
+    jm: Real,
+    inv_j: Real,
+    j_12: Real,
+    /// `(a_max, 1/a_max)` and `(−a_min, 1/(−a_min))`.
+    upper: (Real, Real),
+    lower: (Real, Real),
+}
+
+impl Shared {
+    fn new(a_max: Real, a_min: Real, jm: Real) -> Self {
+        Self {
+            jm,
+            inv_j: 1.0 / jm,
+            j_12: jm / 12.0,
+            upper: (a_max, 1.0 / a_max),
+            lower: (-a_min, 1.0 / -a_min),
+        }
+    }
+}
+
 impl PeakHalf {
-    /// The half from `(v0, a0)` under `a_min < 0 < a_max`, jerk `jm`, `a_min ≤ a0 ≤ a_max`.
-    pub fn new(v0: Real, a0: Real, a_max: Real, a_min: Real, jm: Real) -> Self {
-        let inv_j = 1.0 / jm;
-        let direction = |s: Real, lim: Real| Direction {
+    /// The half from `(v0, a0)` (`a_min ≤ a0 ≤ a_max`) with the up and down limits
+    /// `(lim, 1/lim)` (positive).
+    #[inline]
+    fn with(v0: Real, a0: Real, up: (Real, Real), down: (Real, Real), c: &Shared) -> Self {
+        let inv_j = c.inv_j;
+        let direction = |s: Real, (lim, inv_lim): (Real, Real)| Direction {
             s,
             lim,
             lim2: lim * lim,
-            inv_lim: 1.0 / lim,
+            inv_lim,
             plateau_dv: (2.0 * lim * lim - a0 * a0) * (0.5 * inv_j),
             t0_plateau: ((lim - s * a0) * inv_j).max(0.0),
             t2_plateau: (lim * inv_j).max(0.0),
-            jerk_12: s * jm / 12.0,
+            jerk_12: s * c.j_12,
         };
         Self {
             v0,
             a0,
-            jm,
+            jm: c.jm,
             inv_j,
             h: 0.5 * a0 * a0,
             direct: a0 * 0.5 * a0.abs() * inv_j,
-            up: direction(1.0, a_max),
-            down: direction(-1.0, -a_min),
+            up: direction(1.0, up),
+            down: direction(-1.0, down),
+        }
+    }
+
+    /// The half of the negated problem (every velocity and acceleration negated): the same
+    /// numbers with the directions exchanged and their signs turned.
+    #[inline]
+    fn negated(&self) -> Self {
+        let turn = |d: &Direction| Direction {
+            s: -d.s,
+            jerk_12: -d.jerk_12,
+            ..*d
+        };
+        Self {
+            v0: -self.v0,
+            a0: -self.a0,
+            direct: -self.direct,
+            up: turn(&self.down),
+            down: turn(&self.up),
+            ..*self
         }
     }
 
@@ -160,10 +205,21 @@ impl PeakEval {
     /// [`PositionProblem::halves`]).
     pub fn new(pb: &PositionProblem) -> Self {
         let l = &pb.lim;
+        let c = Shared::new(l.a_max, l.a_min, l.j_max);
         Self {
-            h1: PeakHalf::new(pb.v0, pb.a0, l.a_max, l.a_min, l.j_max),
-            h2: PeakHalf::new(pb.vf, -pb.af, -l.a_min, -l.a_max, l.j_max),
+            h1: PeakHalf::with(pb.v0, pb.a0, c.upper, c.lower, &c),
+            h2: PeakHalf::with(pb.vf, -pb.af, c.lower, c.upper, &c),
             dp: pb.dp,
+        }
+    }
+
+    /// The evaluator of [`PositionProblem::negated`], without its divisions: `D` and the
+    /// slope there at `−vp` are those here at `vp` negated, `T` the same.
+    pub fn negated(&self) -> Self {
+        Self {
+            h1: self.h1.negated(),
+            h2: self.h2.negated(),
+            dp: -self.dp,
         }
     }
 
@@ -206,6 +262,35 @@ impl PeakEval {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn negated_eval_is_that_of_the_negated_problem() {
+        // Bit for bit (brake hand-over ties included: `vp − v0 = direct` exactly).
+        let mut r = crate::math::SplitMix(43);
+        for _ in 0..20_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            if r.uniform() < 0.2 {
+                pb.v0 = pb.lim.v_max - pb.a0 * 0.5 * pb.a0.abs() / pb.lim.j_max;
+            }
+            let (a, b) = (PeakEval::new(&pb.negated()), PeakEval::new(&pb).negated());
+            let l = pb.lim;
+            for i in 0..=20 {
+                let vp = -(l.v_min + (l.v_max - l.v_min) * (i as Real) / 20.0);
+                let (x, y) = (a.at(vp), b.at(vp));
+                for (u, w) in [
+                    (x.residual, y.residual),
+                    (x.duration, y.duration),
+                    (x.slope, y.slope),
+                    (x.noise, y.noise),
+                ] {
+                    assert!(
+                        u.to_bits() == w.to_bits() || (u.is_nan() && w.is_nan()),
+                        "{pb:?} at {vp}: {u} vs {w}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn peak_eval_equals_the_transitions() {
