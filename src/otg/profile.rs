@@ -34,11 +34,13 @@ fn velocity_tolerance(v_min: Real, v_max: Real) -> Real {
     }
 }
 
-/// Exact state after a constant-jerk segment.
+/// Exact state after a constant-jerk segment (`j/6` as a product: a division there sat in
+/// the dependency chain of every segment of a profile).
 #[inline]
 pub(crate) fn integrate(p: Real, v: Real, a: Real, j: Real, t: Real) -> (Real, Real, Real) {
+    const SIXTH: Real = 1.0 / 6.0;
     (
-        p + t * (v + t * (a / 2.0 + t * j / 6.0)),
+        p + t * (v + t * (a / 2.0 + t * j * SIXTH)),
         v + t * (a + t * j / 2.0),
         a + t * j,
     )
