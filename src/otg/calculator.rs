@@ -317,9 +317,10 @@ pub(crate) fn calculate<const N: usize>(
     let mut fallback: Option<FallbackKind> = None;
     let mut plans = [DofPlan::default(); N];
     let mut work = CalculationWork::default();
-    // One enabled DOF without a minimum duration always takes its own time-optimal profile.
-    let optimum_only =
-        inp.minimum_duration.is_none() && inp.enabled.iter().filter(|&&e| e).count() == 1;
+    // One enabled DOF without a minimum duration always takes its own time-optimal profile,
+    // and so does every DOF that is not synchronized (a minimum duration only lengthens the
+    // trajectory; a target at rest is held after arriving, see the end of this function).
+    let alone = inp.minimum_duration.is_none() && inp.enabled.iter().filter(|&&e| e).count() == 1;
 
     // Which DOFs are synchronized: all, none, or those with a moving or accelerating target.
     let sync_all = matches!(
@@ -348,6 +349,7 @@ pub(crate) fn calculate<const N: usize>(
         d.start.brake_count = d.start.count;
         d.brake = d.start.duration();
         let (vf, af) = (inp.target_velocity[i], inp.target_acceleration[i]);
+        d.sync = sync_all || (sync_if_necessary && (vf != 0.0 || af != 0.0));
         if position {
             let (pb_, _, _) = d.start.end();
             let pb = PositionProblem {
@@ -358,7 +360,7 @@ pub(crate) fn calculate<const N: usize>(
                 dp: inp.target_position[i] - pb_,
                 p_tol: TOL_P + 1e-12 * p0.abs().max(inp.target_position[i].abs()),
                 lim,
-                optimum_only,
+                optimum_only: alone || !d.sync,
             };
             d.problem = Some(pb);
             step1_into(&pb, &mut d.s1);
@@ -375,7 +377,6 @@ pub(crate) fn calculate<const N: usize>(
             d.vel = Some(tr);
             d.vel_starts = velocity_candidates(vb, ab, vf, af, &lim);
         }
-        d.sync = sync_all || (sync_if_necessary && (vf != 0.0 || af != 0.0));
     }
 
     // The synchronized duration: the smallest duration ≥ every minimal duration for which

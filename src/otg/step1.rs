@@ -24,7 +24,9 @@
 //! ranges, from which `blocked.rs` decides the blocked intervals gap by gap. A target at rest
 //! (`vf = af = 0`) has no blocked interval (any longer duration: arrive, then wait), so there
 //! only the optimum is searched: the extreme root of `D(vp) = Δp` on the side of the target
-//! from the quickest stop, the scan stopping at it ([`rest_peak`]). The calculator
+//! from the quickest stop, the scan stopping at it ([`rest_peak`]). With
+//! [`PositionProblem::optimum_only`] the shortest peak profile is the lowest or the highest
+//! candidate, so only those two are searched ([`extreme_roots`]). The calculator
 //! calls [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the
 //! candidate array on return).
 
@@ -753,7 +755,11 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: bool) {
                 duration: t_lo + tc,
             });
         }
-        peak_roots(pb, &ev, s, g_lo, g_hi, false);
+        if pb.optimum_only {
+            extreme_roots(pb, &ev, s, g_lo, g_hi);
+        } else {
+            peak_roots(pb, &ev, s, g_lo, (l.v_max, g_hi), false);
+        }
     }
 
     // Profiles whose acceleration turns without passing through zero.
@@ -766,19 +772,26 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: bool) {
     }
 }
 
-/// The roots of `D(vp) = Δp` on `[v_min, v_max]` into `s` (`g_lo`, `g_hi`: `D − Δp` at the
-/// ends), in ascending order; with `first_only` it stops after the first one added.
+/// The roots of `D(vp) = Δp` on `[v_min, x_end]` (`x_end ≤ v_max`) into `s` (`g_lo`, `g_end`:
+/// `D − Δp` at the ends), in ascending order. With `first_only` it stops after the first one
+/// added and returns the right end of the monotone interval that held it, with `D − Δp` there
+/// (no other root lies between the two).
 fn peak_roots(
     pb: &PositionProblem,
     ev: &PeakEval,
     s: &mut Step1,
     g_lo: Real,
-    g_hi: Real,
+    (x_end, g_hi): (Real, Real),
     first_only: bool,
-) {
+) -> Option<(Real, Real)> {
     let l = pb.lim;
     let mut pts = [0.0; 8];
-    let n = pb.breakpoints(&mut pts);
+    let mut n = pb.breakpoints(&mut pts);
+    if x_end < l.v_max {
+        n = pts[..n].iter().take_while(|&&x| x < x_end).count();
+        pts[n] = x_end;
+        n += 1;
+    }
     // The last evaluation `(vp, T)`: a root is its last evaluated point, whose duration is
     // then reused.
     let last = core::cell::Cell::new((Real::NAN, Real::NAN));
@@ -814,11 +827,11 @@ fn peak_roots(
     // on.
     let step = |s: &mut Step1, at: &mut (Real, Real, Real), xb: Real, dir: Real| {
         let (xa, ga, sa) = *at;
-        if xb != l.v_max && sa * dir > 0.0 {
+        if xb != x_end && sa * dir > 0.0 {
             *at = (xb, Real::NAN, sa);
             return;
         }
-        let gb = if xb == l.v_max { g_hi } else { g(xb) };
+        let gb = if xb == x_end { g_hi } else { g(xb) };
         if gb == 0.0 {
             root(s, xb);
         } else if sa * gb < 0.0 {
@@ -838,7 +851,7 @@ fn peak_roots(
     if at.1 == 0.0 {
         root(s, at.0);
         if done(s) {
-            return;
+            return Some((at.0, at.1));
         }
     }
     // The pending monotone run ends at run_end with direction run_sign (0: none pending).
@@ -859,7 +872,7 @@ fn peak_roots(
         if run_sign != 0.0 {
             step(s, &mut at, run_end, run_sign);
             if done(s) {
-                return;
+                return Some((at.0, at.1));
             }
         }
         if sign != 0.0 {
@@ -885,13 +898,45 @@ fn peak_roots(
             let dir = slope_sign(&h1, &h2, 0.5 * (at.0 + xb));
             step(s, &mut at, xb, dir);
             if done(s) {
-                return;
+                return Some((at.0, at.1));
             }
         }
         run_end = hi;
     }
     if run_sign != 0.0 {
         step(s, &mut at, run_end, run_sign);
+        if done(s) {
+            return Some((at.0, at.1));
+        }
+    }
+    None
+}
+
+/// With only the optimum wanted, the peak family's lowest and highest candidates alone: the
+/// shortest peak profile is one of them (`optimum_only_takes_an_extreme_root`). The lowest is
+/// the cruise at `v_min` (`g_lo > 0`) or the first root of the upward scan; the highest the
+/// cruise at `v_max` (`g_hi < 0`) or the first root of the negated problem's upward scan,
+/// which ends where the monotone interval of the lowest root ended (no root between). The
+/// roots in between (dips of `D` near breakpoints, as in tracking states) are not searched.
+fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real, g_hi: Real) {
+    let l = pb.lim;
+    let floor = if g_lo > 0.0 {
+        (l.v_min, g_lo)
+    } else {
+        match peak_roots(pb, ev, s, g_lo, (l.v_max, g_hi), true) {
+            Some(end) => end,
+            // No root at all: nothing above either.
+            None => return,
+        }
+    };
+    if g_hi < 0.0 {
+        return;
+    }
+    let first = s.count;
+    let q = pb.negated();
+    peak_roots(&q, &ev.negated(), s, -g_hi, (-floor.0, -floor.1), true);
+    for c in &mut s.candidates[first..s.count] {
+        c.vp = -c.vp;
     }
 }
 
@@ -925,7 +970,7 @@ fn rest_peak(pb: &PositionProblem, s: &mut Step1) {
     }
     let g_hi = ev.eval(l.v_max).0;
     let first = s.count;
-    peak_roots(&q, &ev, s, g_lo, g_hi, true);
+    peak_roots(&q, &ev, s, g_lo, (l.v_max, g_hi), true);
     if sign < 0.0 {
         for c in &mut s.candidates[first..s.count] {
             c.vp = -c.vp;
@@ -1059,6 +1104,59 @@ mod tests {
         // Bit-identical but for the roots the negated problem's Newton reaches from the other
         // side (within the rounding: 98.98 % identical, worst 2.8e-14 relative at seed 53).
         assert!(identical * 100 > 95 * n, "{identical} of {n}");
+        assert!(worst < 1e-11, "{worst}");
+    }
+
+    #[test]
+    fn optimum_only_takes_an_extreme_root() {
+        // With only the optimum wanted the peak family gives its lowest and highest candidates
+        // alone (`extreme_roots`); the shortest duration is that of the whole search, on random
+        // problems (a quarter of them with the start at the natural velocity's breakpoint of a
+        // tracking state: a root at a kink of `D`) and brake hand-over states.
+        let mut r = crate::math::SplitMix(59);
+        let (mut n, mut identical, mut dropped) = (0, 0, 0);
+        let mut worst: Real = 0.0;
+        for _ in 0..300_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            let u = r.uniform();
+            if u < 0.25 {
+                // The previous cycle's profile ends in a cruise at `vf`: `D − Δp` touches zero.
+                pb.dp = pb.eval(pb.vf).0 + 1e-3 * pb.vf;
+            } else if u < 0.35 {
+                let l = pb.lim;
+                (pb.v0, pb.a0) = (l.v_max * (1.0 + 0.5 * r.uniform()), l.a_min);
+            }
+            let (mut full, mut fast) = (Step1::default(), Step1::default());
+            search(&pb, &mut full, false);
+            pb.optimum_only = true;
+            search(&pb, &mut fast, false);
+            assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
+            if full.count == 0 {
+                continue;
+            }
+            n += 1;
+            let (tf, tq) = (shortest(&full), shortest(&fast));
+            assert!(
+                (tf - tq).abs() <= 1e-9 * tf,
+                "{pb:?}: {tq} instead of {tf}\nfull {:?}\nfast {:?}",
+                &full.candidates[..full.count],
+                &fast.candidates[..fast.count]
+            );
+            identical += usize::from(tf == tq);
+            worst = worst.max((tf - tq).abs() / tf);
+            let peaks = |s: &Step1| {
+                s.candidates[..s.count]
+                    .iter()
+                    .filter(|c| c.family == Family::Peak)
+                    .count()
+            };
+            assert!(peaks(&fast) <= 2, "{pb:?}");
+            dropped += usize::from(peaks(&full) > peaks(&fast));
+        }
+        assert!(n > 290_000, "{n}");
+        // Roots in between are left out often enough for the test to mean something.
+        assert!(dropped > 10_000, "{dropped}");
+        assert!(identical * 100 > 99 * n, "{identical} of {n}");
         assert!(worst < 1e-11, "{worst}");
     }
 

@@ -72,8 +72,8 @@
 //! terms). A family whose bound on `T` is at least the best duration (with a relative margin
 //! of `1e-9`, far above the rounding of either duration; the tolerance counted twice), or
 //! which cannot reach `Δp` at all, holds no candidate that could be the optimum, and the best
-//! duration is bit-identical without it (tested by
-//! `optimum_only_gives_the_same_best_duration`).
+//! duration is the same without it (tested by `optimum_only_gives_the_same_best_duration`; up to
+//! the rounding of the peak family's own optimum-only search, `step1::extreme_roots`).
 //!
 //! ## How often each path runs
 //! Counted by `closed_form_run_ends_mostly_need_no_head_profile` on 20 000 problems of each
@@ -1514,16 +1514,20 @@ mod tests {
     #[test]
     fn optimum_only_gives_the_same_best_duration() {
         // With `optimum_only` the duration bound may skip a family (`turn_families`): the
-        // best duration is bit-identical without it, over random problems (a third near
-        // rest at the target) and problems drawn like the `wide` and `near_degenerate`
-        // families; `OTG_SERVO_TURN_CASES` of each kind (default 40 000).
+        // best duration is that without it, over random problems (a third near rest at the
+        // target) and problems drawn like the `wide` and `near_degenerate` families;
+        // `OTG_SERVO_TURN_CASES` of each kind (default 40 000). Equal to the rounding only
+        // (1e-12 relative; bit-identical in at least 99 %): the flag also has the peak family
+        // search its highest root in the negated problem (`step1::extreme_roots`), whose
+        // Newton reaches it from the other side. A skipped family that held the optimum
+        // would differ by far more.
         let cases: usize = std::env::var("OTG_SERVO_TURN_CASES")
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(40_000);
         let mut r = crate::math::SplitMix(79);
         for kind in ["random", "wide", "near_degenerate"] {
-            let (mut solved, mut tests, mut skips) = (0, 0, 0);
+            let (mut solved, mut tests, mut skips, mut identical) = (0, 0, 0, 0);
             for i in 0..cases {
                 let mut pb = problem_of_kind(kind, i, &mut r);
                 let all = step1(&pb);
@@ -1535,9 +1539,9 @@ mod tests {
                 match (all, only) {
                     (Some(a), Some(b)) => {
                         solved += 1;
-                        assert_eq!(
-                            a.t_min().to_bits(),
-                            b.t_min().to_bits(),
+                        identical += usize::from(a.t_min() == b.t_min());
+                        assert!(
+                            (a.t_min() - b.t_min()).abs() <= 1e-12 * a.t_min(),
                             "{pb:?}: {} without the flag, {} with it",
                             a.t_min(),
                             b.t_min()
@@ -1548,6 +1552,10 @@ mod tests {
             }
             eprintln!("{kind}: {solved} solved; the bound skipped {skips} of {tests} families");
             assert!(solved * 10 >= cases * 9, "{kind}: {solved}");
+            assert!(
+                identical * 100 >= solved * 99,
+                "{kind}: {identical} of {solved}"
+            );
             if kind != "near_degenerate" {
                 assert!(
                     skips * 4 >= tests && tests > cases / 10,
