@@ -673,6 +673,14 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
     let l = pb.lim;
     let dp = pb.dp;
 
+    // A target at rest has no blocked interval (any longer duration: arrive, then wait), so
+    // only the time-optimal candidate is wanted ([`rest_peak`]); its quickest stop `D(0)` is
+    // also the velocity transition alone of the near-degenerate test below.
+    let rest = (pb.vf == 0.0 && pb.af == 0.0).then(|| {
+        let ev = PeakEval::new(pb);
+        (ev, ev.eval(0.0).0)
+    });
+
     // Near-degenerate: nothing, the acceleration change alone or the velocity transition alone
     // (each a lower bound of the next) already ends within the final-state tolerances.
     for level in 0..3 {
@@ -682,20 +690,24 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
             tc: 0.0,
             duration: 0.0,
         };
-        // Cheap closed-form rejection before building the profile.
-        let (dp_end, dv_end) = match level {
-            0 => (0.0, pb.v0),
+        // Cheap closed-form rejection before building the profile: the misses in position
+        // and velocity.
+        let (miss_p, miss_v) = match level {
+            0 => (-dp, pb.v0 - pb.vf),
             1 => {
                 let j = if pb.af >= pb.a0 { l.j_max } else { -l.j_max };
                 let (p1, v1, _) = integrate(0.0, pb.v0, pb.a0, j, (pb.af - pb.a0).abs() / l.j_max);
-                (p1, v1)
+                (p1 - dp, v1 - pb.vf)
             }
-            _ => {
-                let tr = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
-                (tr.displacement, pb.vf)
-            }
+            _ => match &rest {
+                Some((_, g0)) => (*g0, 0.0),
+                None => {
+                    let tr = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
+                    (tr.displacement - dp, 0.0)
+                }
+            },
         };
-        if (dp_end - dp).abs() >= SNAP_POSITION || (dv_end - pb.vf).abs() >= SNAP_VELOCITY {
+        if miss_p.abs() >= SNAP_POSITION || miss_v.abs() >= SNAP_VELOCITY {
             continue;
         }
         let (seg, n) = pb.segments(&c);
@@ -707,9 +719,7 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
         }
     }
 
-    // A target at rest has no blocked interval (any longer duration: arrive, then wait), so
-    // only the time-optimal candidate is wanted.
-    search(pb, s, pb.vf == 0.0 && pb.af == 0.0);
+    search(pb, s, rest);
 
     if s.count == 0 {
         *out = None;
@@ -725,13 +735,13 @@ pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
 }
 
 /// The candidates of the peak and turn families into `s`. With `rest` (a target at rest, which
-/// has no blocked interval) only the time-optimal one is wanted: the peak family gives only its
-/// extreme root ([`rest_peak`]) and the turn families are searched as with
-/// [`PositionProblem::optimum_only`].
-fn search(pb: &PositionProblem, s: &mut Step1, rest: bool) {
+/// has no blocked interval: its peak evaluator and `D(0) − Δp`) only the time-optimal one is
+/// wanted: the peak family gives only its extreme root ([`rest_peak`]) and the turn families
+/// are searched as with [`PositionProblem::optimum_only`].
+fn search(pb: &PositionProblem, s: &mut Step1, rest: Option<(PeakEval, Real)>) {
     let l = pb.lim;
-    if rest {
-        rest_peak(pb, s);
+    if let Some((ev, g0)) = rest {
+        rest_peak(pb, &ev, g0, s);
     } else {
         let ev = PeakEval::new(pb);
         let (g_lo, t_lo) = ev.eval(l.v_min);
@@ -765,7 +775,7 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: bool) {
     // Profiles whose acceleration turns without passing through zero.
     if pb.a0 != 0.0 || pb.af != 0.0 {
         let pb = PositionProblem {
-            optimum_only: pb.optimum_only || rest,
+            optimum_only: pb.optimum_only || rest.is_some(),
             ..*pb
         };
         turn_families(&pb, s, Step1::add);
@@ -947,14 +957,12 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
 /// `D(v_min) > Δp`). The largest is searched as the smallest of the negated problem, whose
 /// scan stops at its first root. (Tested against the whole search,
 /// `rest_target_takes_the_extreme_root`.)
-fn rest_peak(pb: &PositionProblem, s: &mut Step1) {
-    let ev = PeakEval::new(pb);
-    let g0 = ev.eval(0.0).0;
+fn rest_peak(pb: &PositionProblem, ev: &PeakEval, g0: Real, s: &mut Step1) {
     let sign: Real = if g0 < 0.0 { -1.0 } else { 1.0 };
     let (q, ev) = if g0 < 0.0 {
         (pb.negated(), ev.negated())
     } else {
-        (*pb, ev)
+        (*pb, *ev)
     };
     let l = q.lim;
     let (g_lo, t_lo) = ev.eval(l.v_min);
@@ -1064,8 +1072,9 @@ mod tests {
                 }
             }
             let (mut full, mut fast) = (Step1::default(), Step1::default());
-            search(&pb, &mut full, false);
-            search(&pb, &mut fast, true);
+            search(&pb, &mut full, None);
+            let ev = PeakEval::new(&pb);
+            search(&pb, &mut fast, Some((ev, ev.eval(0.0).0)));
             assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
             if full.count == 0 {
                 continue;
@@ -1127,9 +1136,9 @@ mod tests {
                 (pb.v0, pb.a0) = (l.v_max * (1.0 + 0.5 * r.uniform()), l.a_min);
             }
             let (mut full, mut fast) = (Step1::default(), Step1::default());
-            search(&pb, &mut full, false);
+            search(&pb, &mut full, None);
             pb.optimum_only = true;
-            search(&pb, &mut fast, false);
+            search(&pb, &mut fast, None);
             assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
             if full.count == 0 {
                 continue;
