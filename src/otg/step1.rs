@@ -748,22 +748,10 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: Option<(PeakEval, Real)>) {
         let (g_hi, t_hi) = ev.eval(l.v_max);
         // Cruise candidates at the velocity limits.
         if g_hi < 0.0 {
-            let tc = -g_hi / l.v_max;
-            s.add(Candidate {
-                family: Family::Peak,
-                vp: l.v_max,
-                tc,
-                duration: t_hi + tc,
-            });
+            s.add(cruise(l.v_max, g_hi, t_hi));
         }
         if g_lo > 0.0 {
-            let tc = -g_lo / l.v_min;
-            s.add(Candidate {
-                family: Family::Peak,
-                vp: l.v_min,
-                tc,
-                duration: t_lo + tc,
-            });
+            s.add(cruise(l.v_min, g_lo, t_lo));
         }
         if pb.optimum_only {
             extreme_roots(pb, &ev, s, g_lo, g_hi);
@@ -942,10 +930,38 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
     if g_hi < 0.0 {
         return;
     }
-    let first = s.count;
-    let q = pb.negated();
-    peak_roots(&q, &ev.negated(), s, -g_hi, (-floor.0, -floor.1), true);
-    for c in &mut s.candidates[first..s.count] {
+    // The candidates in the negated problem's terms while its scan adds, so that the duplicate
+    // test of `Step1::add` compares values of one problem (its root at `−x` is this one's `x`).
+    negate_vp(s);
+    peak_roots(
+        &pb.negated(),
+        &ev.negated(),
+        s,
+        -g_hi,
+        (-floor.0, -floor.1),
+        true,
+    );
+    negate_vp(s);
+}
+
+/// The cruise at the velocity limit `vp` where `D(vp) − Δp = g` is short of the target
+/// (`T(vp) = t`).
+#[inline]
+fn cruise(vp: Real, g: Real, t: Real) -> Candidate {
+    let tc = -g / vp;
+    Candidate {
+        family: Family::Peak,
+        vp,
+        tc,
+        duration: t + tc,
+    }
+}
+
+/// Every candidate's `vp` between this problem's terms and the negated problem's (the peak
+/// family's candidates only, before the turn families add theirs).
+#[inline]
+fn negate_vp(s: &mut Step1) {
+    for c in &mut s.candidates[..s.count] {
         c.vp = -c.vp;
     }
 }
@@ -958,8 +974,8 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
 /// scan stops at its first root. (Tested against the whole search,
 /// `rest_target_takes_the_extreme_root`.)
 fn rest_peak(pb: &PositionProblem, ev: &PeakEval, g0: Real, s: &mut Step1) {
-    let sign: Real = if g0 < 0.0 { -1.0 } else { 1.0 };
-    let (q, ev) = if g0 < 0.0 {
+    let mirrored = g0 < 0.0;
+    let (q, ev) = if mirrored {
         (pb.negated(), ev.negated())
     } else {
         (*pb, *ev)
@@ -967,22 +983,14 @@ fn rest_peak(pb: &PositionProblem, ev: &PeakEval, g0: Real, s: &mut Step1) {
     let l = q.lim;
     let (g_lo, t_lo) = ev.eval(l.v_min);
     if g_lo > 0.0 {
-        let tc = -g_lo / l.v_min;
-        s.add(Candidate {
-            family: Family::Peak,
-            vp: sign * l.v_min,
-            tc,
-            duration: t_lo + tc,
-        });
-        return;
+        s.add(cruise(l.v_min, g_lo, t_lo));
+    } else {
+        let g_hi = ev.eval(l.v_max).0;
+        peak_roots(&q, &ev, s, g_lo, (l.v_max, g_hi), true);
     }
-    let g_hi = ev.eval(l.v_max).0;
-    let first = s.count;
-    peak_roots(&q, &ev, s, g_lo, (l.v_max, g_hi), true);
-    if sign < 0.0 {
-        for c in &mut s.candidates[first..s.count] {
-            c.vp = -c.vp;
-        }
+    // `s` held nothing before (the near-degenerate candidate returns first).
+    if mirrored {
+        negate_vp(s);
     }
 }
 
