@@ -1052,6 +1052,32 @@ mod tests {
             .fold(Real::INFINITY, Real::min)
     }
 
+    /// The number of peak-family candidates of `s`.
+    fn peak_count(s: &Step1) -> usize {
+        s.candidates[..s.count]
+            .iter()
+            .filter(|c| c.family == Family::Peak)
+            .count()
+    }
+
+    /// Asserts that a search for the optimum alone (`fast`) found candidates exactly when the
+    /// whole search (`full`) did, with the same shortest duration to 1e-9 relative; both
+    /// shortest durations (none when there are no candidates).
+    fn same_optimum(pb: &PositionProblem, full: &Step1, fast: &Step1) -> Option<(Real, Real)> {
+        assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
+        if full.count == 0 {
+            return None;
+        }
+        let (tf, tq) = (shortest(full), shortest(fast));
+        assert!(
+            (tf - tq).abs() <= 1e-9 * tf,
+            "{pb:?}: {tq} instead of {tf}\nfull {:?}\nfast {:?}",
+            &full.candidates[..full.count],
+            &fast.candidates[..fast.count]
+        );
+        Some((tf, tq))
+    }
+
     #[test]
     fn rest_target_takes_the_extreme_root() {
         // A target at rest: the search for the optimum alone (`rest_peak`: the extreme root on
@@ -1083,28 +1109,14 @@ mod tests {
             search(&pb, &mut full, None);
             let ev = PeakEval::new(&pb);
             search(&pb, &mut fast, Some((ev, ev.eval(0.0).0)));
-            assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
-            if full.count == 0 {
+            let Some((tf, tq)) = same_optimum(&pb, &full, &fast) else {
                 continue;
-            }
+            };
             n += 1;
-            let (tf, tq) = (shortest(&full), shortest(&fast));
-            assert!(
-                (tf - tq).abs() <= 1e-9 * tf,
-                "{pb:?}: {tq} instead of {tf}\nfull {:?}\nfast {:?}",
-                &full.candidates[..full.count],
-                &fast.candidates[..fast.count]
-            );
             identical += usize::from(tf == tq);
             worst = worst.max((tf - tq).abs() / tf);
-            let peaks = |s: &Step1| {
-                s.candidates[..s.count]
-                    .iter()
-                    .filter(|c| c.family == Family::Peak)
-                    .count()
-            };
-            multi += usize::from(peaks(&full) > 1);
-            assert!(peaks(&fast) <= 1, "{pb:?}");
+            multi += usize::from(peak_count(&full) > 1);
+            assert!(peak_count(&fast) <= 1, "{pb:?}");
             let best = full.candidates[..full.count]
                 .iter()
                 .find(|c| c.duration == tf)
@@ -1147,28 +1159,14 @@ mod tests {
             search(&pb, &mut full, None);
             pb.optimum_only = true;
             search(&pb, &mut fast, None);
-            assert_eq!(full.count == 0, fast.count == 0, "{pb:?}");
-            if full.count == 0 {
+            let Some((tf, tq)) = same_optimum(&pb, &full, &fast) else {
                 continue;
-            }
+            };
             n += 1;
-            let (tf, tq) = (shortest(&full), shortest(&fast));
-            assert!(
-                (tf - tq).abs() <= 1e-9 * tf,
-                "{pb:?}: {tq} instead of {tf}\nfull {:?}\nfast {:?}",
-                &full.candidates[..full.count],
-                &fast.candidates[..fast.count]
-            );
             identical += usize::from(tf == tq);
             worst = worst.max((tf - tq).abs() / tf);
-            let peaks = |s: &Step1| {
-                s.candidates[..s.count]
-                    .iter()
-                    .filter(|c| c.family == Family::Peak)
-                    .count()
-            };
-            assert!(peaks(&fast) <= 2, "{pb:?}");
-            dropped += usize::from(peaks(&full) > peaks(&fast));
+            assert!(peak_count(&fast) <= 2, "{pb:?}");
+            dropped += usize::from(peak_count(&full) > peak_count(&fast));
         }
         assert!(n > 290_000, "{n}");
         // Roots in between are left out often enough for the test to mean something.
