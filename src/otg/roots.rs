@@ -360,6 +360,9 @@ pub(crate) fn monotone_root(
             let xr = x + towards * 2.0 * Real::EPSILON * a.abs().max(b.abs());
             if xr > a && xr < b {
                 let (gr, tr, _, _) = f(xr);
+                if gr.abs() < best.0 {
+                    best = (gr.abs(), xr, tr, gr);
+                }
                 if (gr < 0.0) != (g < 0.0) {
                     return if gr.abs() < g.abs() {
                         (xr, tr, gr)

@@ -1131,7 +1131,7 @@ mod tests {
             "{multi} {cruise} {turn}"
         );
         // Bit-identical but for the roots the negated problem's Newton reaches from the other
-        // side (within the rounding: 98.98 % identical, worst 2.8e-14 relative at seed 53).
+        // side (within the rounding: 99.03 % identical, worst 1.2e-14 relative at seed 53).
         assert!(identical * 100 > 95 * n, "{identical} of {n}");
         assert!(worst < 1e-11, "{worst}");
     }

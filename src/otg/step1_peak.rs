@@ -20,6 +20,7 @@
 use super::step1::PositionProblem;
 use crate::Real;
 use crate::otg::roots::monotone_root;
+use crate::otg::transition::goes_up;
 
 /// One direction (`s = ±1`) of a half: its constants.
 #[derive(Clone, Copy, Debug)]
@@ -145,8 +146,7 @@ impl PeakHalf {
     #[inline(always)]
     pub fn at(&self, vp: Real) -> HalfAt {
         let dv = vp - self.v0;
-        // The tie `dv = direct` as in `transition`: the direction of `a0`.
-        let d = if (dv > self.direct) | ((dv == self.direct) & (self.a0 >= 0.0)) {
+        let d = if goes_up(dv, self.direct, self.a0) {
             &self.up
         } else {
             &self.down

@@ -95,7 +95,7 @@ use super::profile::integrate;
 use super::roots::brent;
 use super::roots::{Point, monotone_root, quadratic_roots};
 use super::step1::{Candidate, Family, PositionProblem, Step1, check};
-use super::transition::{Transition, transition};
+use super::transition::{Transition, goes_up, transition};
 use crate::Real;
 
 impl PositionProblem {
@@ -392,14 +392,14 @@ impl Mirrored {
     }
 
     /// The shape of the inner transition at turning acceleration `x` without plateau, by the
-    /// case split of [`transition`]: it goes on when `Vf − v1` is at least the direct change
-    /// `(x + Af)·|Af − x|/(2J)` (`v1 = V0 + (x² − A0²)/(2J)`), and else turns, with a plateau
-    /// when its peak `u = √(x² + c)` exceeds `M`.
+    /// case split of [`transition`] ([`goes_up`]): it goes on when `Vf − v1` exceeds the
+    /// direct change `(x + Af)·|Af − x|/(2J)` (`v1 = V0 + (x² − A0²)/(2J)`; at equality when
+    /// `x + Af ≥ 0`), and else turns, with a plateau when its peak `u = √(x² + c)` exceeds `M`.
     #[inline]
     fn shape_at(&self, x: Real) -> Inner {
         let v1 = self.v0 + (x * x - self.a0 * self.a0) / (2.0 * self.jm);
         let direct = (x + self.af) * 0.5 * (self.af - x).abs() / self.jm;
-        if self.vf - v1 >= direct {
+        if goes_up(self.vf - v1, direct, x + self.af) {
             Inner::Continue
         } else if x * x + self.c > self.big_m * self.big_m {
             Inner::TurnPlateau

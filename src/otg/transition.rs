@@ -30,6 +30,18 @@ fn non_negative(x: Real) -> Real {
     if x > 0.0 { x } else { 0.0 }
 }
 
+/// The direction case split of every time-optimal transition `(v0, a0) → (vt, at)`: up when
+/// the velocity change `dv` exceeds the direct change `direct = (a0 + at)·|at − a0|/(2J)`.
+/// At `dv = direct` the transition is one jerk segment from `a0` to `at`, which only the
+/// direction of `a0 + at` (`sum`) writes with its peak at `a0` or `at`: the other one's peak
+/// is `√sq` with `sq` at zero, so the rounding of `sq` becomes `√ε` in the durations, or, with
+/// `a0`, `at` of one sign, it passes zero twice (a longer profile). Used by [`transition`],
+/// the peak family's halves and the turn families' inner transition alike.
+#[inline(always)]
+pub(crate) fn goes_up(dv: Real, direct: Real, sum: Real) -> bool {
+    (dv > direct) | ((dv == direct) & (sum >= 0.0))
+}
+
 /// The time-optimal transition `(v0, a0) → (vt, at)` under `a_min < 0 < a_max`, jerk `jm`.
 ///
 /// Requires `a_min ≤ a0, at ≤ a_max` (the brake guarantees it for `a0`).
@@ -46,11 +58,7 @@ pub(crate) fn transition(
     let dv = vt - v0;
     let inv_j = 1.0 / jm;
     let direct = (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
-    // At `dv = direct` the transition is one jerk segment from `a0` to `at`, which only the
-    // direction of `a0 + at` writes with its peak at `a0` or `at` (the other one's peak is
-    // `√sq` with `sq` at zero, so the rounding of `sq` becomes `√ε` in the durations, or,
-    // with `a0`, `at` of one sign, it passes zero twice: a longer profile).
-    let up = (dv > direct) | ((dv == direct) & (a0 + at >= 0.0));
+    let up = goes_up(dv, direct, a0 + at);
     // The direction and the plateau are selected by value, not by branches: which case a
     // transition is in depends on the data (mispredicted about once in two calls), and every
     // case takes the same few operations.
@@ -203,7 +211,7 @@ mod tests {
             // The same arithmetic with `f64::max`.
             let inv_j = 1.0 / jm;
             let direct = (a0 + at) * 0.5 * (at - a0).abs() * inv_j;
-            let up = vt - v0 > direct || (vt - v0 == direct && a0 + at >= 0.0);
+            let up = goes_up(vt - v0, direct, a0 + at);
             let (s, lim) = if up { (1.0, a_max) } else { (-1.0, -a_min) };
             let (b0, bt, dvs) = (s * a0, s * at, s * (vt - v0));
             let sq = 0.5 * (b0 * b0 + bt * bt) + jm * dvs;
