@@ -316,6 +316,28 @@ pub(crate) type Point = (Real, Real, Real, Real);
 #[inline]
 pub(crate) fn monotone_root(
     f: impl Fn(Real) -> Point,
+    a: Real,
+    b: Real,
+    ga: Real,
+    gb: Real,
+) -> (Real, Real, Real) {
+    let curved = |x: Real| {
+        let (g, t, d, noise) = f(x);
+        (g, t, d, 0.0, noise)
+    };
+    curved_root(curved, a, b, ga, gb)
+}
+
+/// One evaluation with the curvature: `(g, T, dg/dx, d²g/dx², rounding of g)`.
+pub(crate) type CurvedPoint = (Real, Real, Real, Real, Real);
+
+/// [`monotone_root`] with Halley steps where the curvature is known (non-zero): the step
+/// `g·g' / (g'² − g·g''/2)` converges cubically near the root, one evaluation fewer than
+/// Newton's from the same start on most of step 1's peak roots; it falls back to the Newton
+/// step where the denominator's sign is not that of `g'²` (far from the root).
+#[inline]
+pub(crate) fn curved_root(
+    f: impl Fn(Real) -> CurvedPoint,
     mut a: Real,
     mut b: Real,
     ga: Real,
@@ -329,7 +351,7 @@ pub(crate) fn monotone_root(
     }
     let mut best = (Real::INFINITY, x, Real::NAN, Real::NAN);
     for _ in 0..MAX_ITERATIONS {
-        let (g, t, d, noise) = f(x);
+        let (g, t, d, d2, noise) = f(x);
         if g.abs() < best.0 {
             best = (g.abs(), x, t, g);
         }
@@ -348,7 +370,17 @@ pub(crate) fn monotone_root(
         // `x` has just become a bracket end, where a step below the resolution of `x` is
         // outside the open bracket (a bisection then restarted the search from its middle:
         // up to 50 evaluations, wide case 9505).
-        let newton = x - g / d;
+        let newton = if d2 == 0.0 {
+            x - g / d
+        } else {
+            let d_sq = d * d;
+            let den = d_sq - 0.5 * g * d2;
+            if den > 0.0 {
+                x - g * d / den
+            } else {
+                x - g / d
+            }
+        };
         if (newton - x).abs() <= 2.0 * Real::EPSILON * x.abs() {
             if g.abs() <= 64.0 * noise {
                 return (x, t, g);
@@ -359,7 +391,7 @@ pub(crate) fn monotone_root(
             let towards = if (g < 0.0) == rising { 1.0 } else { -1.0 };
             let xr = x + towards * 2.0 * Real::EPSILON * a.abs().max(b.abs());
             if xr > a && xr < b {
-                let (gr, tr, _, _) = f(xr);
+                let (gr, tr, _, _, _) = f(xr);
                 if gr.abs() < best.0 {
                     best = (gr.abs(), xr, tr, gr);
                 }
@@ -386,7 +418,7 @@ pub(crate) fn monotone_root(
     // A bracket end never evaluated here (an end of the range) may be closer.
     let xe = if fa.abs() < fb.abs() { a } else { b };
     if fa.abs().min(fb.abs()) < best.0 {
-        let (g, t, _, _) = f(xe);
+        let (g, t, _, _, _) = f(xe);
         return (xe, t, g);
     }
     (best.1, best.2, best.3)

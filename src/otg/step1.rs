@@ -15,8 +15,8 @@
 //! holds no root and is passed over; the rest are split into monotone sub-intervals at the
 //! zeros of the slope, the roots of a polynomial of degree ≤ 3 (searched only where the two
 //! halves' slope numerators have opposite signs, the only place a zero can be). Each
-//! monotone interval holds at most one root, found by one bracketed Newton on the
-//! closed-form slope ([`PeakEval::root`]; no sampling, no local searches). `D`, `T` and the
+//! monotone interval holds at most one root, found by one bracketed Halley iteration on the
+//! closed-form slope and curvature ([`PeakEval::root`]; no sampling, no local searches). `D`, `T` and the
 //! slope are evaluated by [`PeakEval`] (the halves' constants computed once per call), not
 //! by [`transition`]. The head / tail families are searched only where they
 //! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
@@ -638,6 +638,16 @@ impl Step1 {
         self.candidates[self.best].duration
     }
 
+    /// The shortest candidate duration so far (infinite when there is none).
+    #[inline]
+    pub fn shortest(&self) -> Real {
+        let mut best = Real::INFINITY;
+        for c in &self.candidates[..self.count] {
+            best = best.min(c.duration);
+        }
+        best
+    }
+
     fn add(&mut self, c: Candidate) {
         if !(c.duration.is_finite() && c.duration >= 0.0 && c.tc >= 0.0) {
             return;
@@ -927,7 +937,9 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
             None => return,
         }
     };
-    if g_hi < 0.0 {
+    // The highest root lies above the lowest one's monotone interval; none there can be
+    // shorter than the best candidate so far when the duration bound there says so.
+    if g_hi < 0.0 || ev.min_duration(floor.0, l.v_max) >= s.shortest() {
         return;
     }
     // The candidates in the negated problem's terms while its scan adds, so that the duplicate
@@ -1337,6 +1349,61 @@ mod tests {
             }
         }
         assert!(roots > 1000, "{roots}");
+    }
+
+    #[test]
+    fn halley_steps_save_evaluations() {
+        // On the monotone runs of `peak_root_gives_the_roots_of_brent`, the root with the
+        // closed-form curvature (Halley steps) against the same search without it (Newton
+        // steps): the same root up to the rounding, in at most 80 % of the evaluations (5 032
+        // against 6 713 on 1 356 roots).
+        use super::super::roots::curved_root;
+        let mut r = crate::math::SplitMix(31);
+        let (mut roots, mut halley, mut newton) = (0, 0, 0);
+        for _ in 0..3000 {
+            let mut pb = PositionProblem::random(&mut r);
+            pb.dp *= 0.3;
+            let ev = PeakEval::new(&pb);
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for k in 0..n - 1 {
+                let (lo, hi) = (pts[k], pts[k + 1]);
+                let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+                if monotone_sign(&h1, &h2, lo, hi) == 0.0 {
+                    continue;
+                }
+                let (ga, gb) = (ev.eval(lo).0, ev.eval(hi).0);
+                if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
+                    continue;
+                }
+                roots += 1;
+                let count = |curved: bool, evals: &mut usize| {
+                    let calls = core::cell::Cell::new(0);
+                    let f = |x: Real| {
+                        calls.set(calls.get() + 1);
+                        let p = ev.at(x);
+                        let c = if curved { p.curvature } else { 0.0 };
+                        (p.residual, p.duration, p.slope, c, p.noise)
+                    };
+                    let (x, _, g) = curved_root(f, lo, hi, ga, gb);
+                    *evals += calls.get();
+                    (x, g)
+                };
+                let (xh, gh) = count(true, &mut halley);
+                let (xn, gn) = count(false, &mut newton);
+                let noise = 4.0 * ev.at(xh).noise;
+                assert!(
+                    (xh - xn).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
+                        || (gh.abs() <= noise && gn.abs() <= noise),
+                    "{pb:?} on [{lo}, {hi}]: Halley {xh} ({gh}), Newton {xn} ({gn})"
+                );
+            }
+        }
+        assert!(roots > 1000, "{roots}");
+        assert!(
+            halley * 100 <= 80 * newton,
+            "{halley} vs {newton} evaluations"
+        );
     }
 
     #[test]

@@ -14,12 +14,12 @@
 //! `s·vp/u + u/(2J)` with `u` its peak acceleration (the limit on a plateau), the closed form
 //! of [`HalfSlope`](super::step1::HalfSlope), from the same `u`.
 //!
-//! [`PeakEval::root`] is step 1's root finder on a monotone interval (bracketed Newton on this
-//! slope, bisection otherwise); the hot path never calls `transition` for a peak profile.
+//! [`PeakEval::root`] is step 1's root finder on a monotone interval (bracketed Halley steps on
+//! this slope and its derivative, bisection otherwise); the hot path never calls `transition` for a peak profile.
 
 use super::step1::PositionProblem;
 use crate::Real;
-use crate::otg::roots::monotone_root;
+use crate::otg::roots::curved_root;
 use crate::otg::transition::goes_up;
 
 /// One direction (`s = ±1`) of a half: its constants.
@@ -68,6 +68,8 @@ pub(crate) struct HalfAt {
     pub duration: Real,
     /// `d displacement / d vp` [s] (infinite where the peak acceleration vanishes).
     pub slope: Real,
+    /// `d² displacement / d vp²` [s²/unit].
+    pub curvature: Real,
 }
 
 /// What both halves of one problem share: `1/J`, `J/12` and the reciprocals of the two
@@ -153,18 +155,22 @@ impl PeakHalf {
         };
         let (b0, dvs) = (d.s * self.a0, d.s * dv);
         let sq = self.h + self.jm * dvs;
-        let (t0, t1, t2, peak);
+        let (t0, t1, t2, peak, inv_peak, rises);
         if sq > d.lim2 {
             t0 = d.t0_plateau;
             t1 = ((dvs - d.plateau_dv) * d.inv_lim).max(0.0);
             t2 = d.t2_plateau;
             peak = d.lim;
+            inv_peak = d.inv_lim;
+            rises = 0.0;
         } else {
             let ap = sq.max(0.0).sqrt().max(b0.max(0.0));
             t0 = ((ap - b0) * self.inv_j).max(0.0);
             t1 = 0.0;
             t2 = ap * self.inv_j;
             peak = ap;
+            inv_peak = 1.0 / ap;
+            rises = 1.0;
         }
         let ap_s = d.s * peak;
         let v1 = self.v0 + 0.5 * (self.a0 + ap_s) * t0;
@@ -174,7 +180,11 @@ impl PeakHalf {
         HalfAt {
             displacement: 0.5 * (t0 * (self.v0 + v1) + t1 * (v1 + v2) + t2 * (v2 + v3)) + cubes,
             duration: t0 + t1 + t2,
-            slope: d.s * vp / peak + 0.5 * peak * self.inv_j,
+            slope: d.s * vp * inv_peak + 0.5 * peak * self.inv_j,
+            // Without a plateau `u' = s·J/(2u)`: `(s·vp/u + u/(2J))' = 5/4·s/u − J·vp/(2u³)`;
+            // on a plateau `u` is the limit: `s/u`.
+            curvature: d.s * inv_peak * (1.0 + 0.25 * rises)
+                - rises * 0.5 * self.jm * vp * inv_peak * inv_peak * inv_peak,
         }
     }
 }
@@ -188,6 +198,8 @@ pub(crate) struct PeakAt {
     pub duration: Real,
     /// `D'(vp)` [s].
     pub slope: Real,
+    /// `D''(vp)` [s²/unit].
+    pub curvature: Real,
     /// Rounding of `residual`: `ε·(|D1| + |D2| + |Δp|)` [unit].
     pub noise: Real,
 }
@@ -232,8 +244,20 @@ impl PeakEval {
             residual: a.displacement + b.displacement - self.dp,
             duration: a.duration + b.duration,
             slope: a.slope + b.slope,
+            curvature: a.curvature + b.curvature,
             noise: Real::EPSILON * (a.displacement.abs() + b.displacement.abs() + self.dp.abs()),
         }
+    }
+
+    /// A lower bound of `T(vp)` on `[lo, hi]` (`lo ≤ hi`). A half's duration falls while its
+    /// peak velocity approaches `v0 + a0·|a0|/(2J)`, where it is the ramp of the acceleration
+    /// to zero alone (`|a0|/J`), and rises beyond (every segment time of either direction and
+    /// shape grows with the velocity change past that point): its minimum on the interval is
+    /// at that velocity clamped into it.
+    #[inline]
+    pub fn min_duration(&self, lo: Real, hi: Real) -> Real {
+        let at = |h: &PeakHalf| h.at((h.v0 + h.direct).max(lo).min(hi)).duration;
+        at(&self.h1) + at(&self.h2)
     }
 
     /// `(D(vp) − Δp, T(vp))`.
@@ -244,17 +268,17 @@ impl PeakEval {
     }
 
     /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
-    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: [`monotone_root`] with the
-    /// closed-form slope (`D` is smooth on each piece and continuous across breakpoints). The
+    /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: [`curved_root`] with the
+    /// closed-form slope and curvature (`D` is smooth on each piece and continuous across breakpoints). The
     /// returned point is the evaluated one of smallest residual (where `D` is steep, near a
     /// vanishing peak acceleration where it grows like a square root, the two sides of the
     /// sign change can differ by more than the rounding).
     pub fn root(&self, a: Real, b: Real, ga: Real, gb: Real) -> (Real, Real) {
         let point = |x: Real| {
             let p = self.at(x);
-            (p.residual, p.duration, p.slope, p.noise)
+            (p.residual, p.duration, p.slope, p.curvature, p.noise)
         };
-        let (vp, t, _) = monotone_root(point, a, b, ga, gb);
+        let (vp, t, _) = curved_root(point, a, b, ga, gb);
         (vp, t)
     }
 }
@@ -290,6 +314,69 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn curvature_is_the_slope_derivative() {
+        // The closed-form `D''` equals the central difference of the closed-form slope inside
+        // the smooth pieces (points near a breakpoint, where a half changes shape, skipped).
+        let mut r = crate::math::SplitMix(47);
+        let mut checked = 0;
+        for _ in 0..5000 {
+            let pb = PositionProblem::random(&mut r);
+            let ev = PeakEval::new(&pb);
+            let l = pb.lim;
+            let mut pts = [0.0; 8];
+            let n = pb.breakpoints(&mut pts);
+            for i in 1..40 {
+                let vp = l.v_min + (l.v_max - l.v_min) * (i as Real) / 40.0;
+                let h = 1e-6 * (l.v_max - l.v_min);
+                if pts[..n].iter().any(|&b| (b - vp).abs() < 1e3 * h) {
+                    continue;
+                }
+                let c = ev.at(vp).curvature;
+                let fd = (ev.at(vp + h).slope - ev.at(vp - h).slope) / (2.0 * h);
+                if !(c.is_finite() && fd.is_finite()) {
+                    continue;
+                }
+                assert!(
+                    (c - fd).abs() <= 1e-5 * (1.0 + c.abs()),
+                    "{pb:?} at {vp}: {c} vs {fd}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 100_000, "{checked}");
+    }
+
+    #[test]
+    fn min_duration_bounds_the_duration() {
+        // On random intervals `T` never falls below the bound (up to rounding), and the bound
+        // is close to the least sampled duration (within 0.1 %) on a fifth of them at least
+        // (6 590 of 20 000): the bound is not vacuous.
+        let mut r = crate::math::SplitMix(53);
+        let (mut tight, mut n) = (0, 0);
+        for _ in 0..20_000 {
+            let pb = PositionProblem::random(&mut r);
+            let ev = PeakEval::new(&pb);
+            let l = pb.lim;
+            let (x, y) = (r.range([l.v_min, l.v_max]), r.range([l.v_min, l.v_max]));
+            let (lo, hi) = (x.min(y), x.max(y));
+            let bound = ev.min_duration(lo, hi);
+            let mut least = Real::INFINITY;
+            for i in 0..=200 {
+                let vp = lo + (hi - lo) * (i as Real) / 200.0;
+                let t = ev.at(vp).duration;
+                assert!(
+                    t >= bound * (1.0 - 1e-12),
+                    "{pb:?} on [{lo}, {hi}]: {t} < {bound}"
+                );
+                least = least.min(t);
+            }
+            n += 1;
+            tight += usize::from(least <= bound * (1.0 + 1e-3));
+        }
+        assert!(tight * 5 > n, "{tight} of {n}");
     }
 
     #[test]

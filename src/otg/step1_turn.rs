@@ -219,7 +219,7 @@ fn turns_add_nothing_inner(pb: &PositionProblem, s: &Step1) -> bool {
     if vf != 0.0 || pb.af != 0.0 || s.count == 0 {
         return false;
     }
-    dp.abs() - tol >= v0.abs().max(vf.abs()) * best_duration(s) * (1.0 + 1e-9)
+    dp.abs() - tol >= v0.abs().max(vf.abs()) * s.shortest() * (1.0 + 1e-9)
 }
 
 /// The sign `s` of the head family of `pb` (`−sign(a0)`: the first segment runs from `a0`
@@ -256,7 +256,7 @@ pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut St
             return false;
         }
         let far = full.is_some_and(|f| (f.displacement - pb.dp).abs() >= 1.5 * pb.p_tol);
-        let skip = far && turn_bound(pb, sg, tail) >= best_duration(s) * (1.0 + 1e-9);
+        let skip = far && turn_bound(pb, sg, tail) >= s.shortest() * (1.0 + 1e-9);
         #[cfg(test)]
         tests::count(|w| {
             w.bound_tests += 1;
@@ -275,16 +275,6 @@ pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut St
     {
         turn_candidates(&rev, true, None, &mut |c| add(s, c));
     }
-}
-
-/// The shortest candidate duration of `s` so far (infinite when it has none).
-#[inline]
-fn best_duration(s: &Step1) -> Real {
-    let mut best = Real::INFINITY;
-    for c in &s.candidates[..s.count] {
-        best = best.min(c.duration);
-    }
-    best
 }
 
 /// A lower bound of the duration of every turning profile of the head family of sign `sg`
