@@ -39,8 +39,17 @@ pub struct OtgOutput<const N: usize> {
     pub new_calculation: bool,
     /// Duration of this cycle's computation [µs] (0 without a new calculation).
     pub calculation_duration_us: Real,
-    /// Which calculation `trajectory` holds (unique over all generators; 0: none).
-    pub(crate) calculation: u64,
+    /// Which calculation `trajectory` holds (unique over all generators; none by default).
+    pub(crate) calculation: CalculationId,
+}
+
+/// A calculation, unique over every generator of the process: the generator's number (one per
+/// generator and per clone, never 0) and its own count of calculations. The default (`0, 0`)
+/// is no calculation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct CalculationId {
+    generator: u64,
+    count: u64,
 }
 
 impl<const N: usize> Default for OtgOutput<N> {
@@ -53,7 +62,7 @@ impl<const N: usize> Default for OtgOutput<N> {
             time: 0.0,
             new_calculation: false,
             calculation_duration_us: 0.0,
-            calculation: 0,
+            calculation: CalculationId::default(),
         }
     }
 }
@@ -77,9 +86,16 @@ impl<const N: usize> OtgOutput<N> {
     }
 }
 
-/// Source of calculation numbers: unique over every generator of the process, so that an
-/// output is never taken to hold a trajectory it does not hold.
-static CALCULATIONS: AtomicU64 = AtomicU64::new(1);
+/// Source of generator numbers: unique over the process (one per generator and per clone), so
+/// that with each generator's own count of calculations an output is never taken to hold a
+/// trajectory it does not hold. Drawn at construction: the cycle needs no atomic operation (a
+/// locked read-modify-write there drained the store buffer behind every calculation).
+static GENERATORS: AtomicU64 = AtomicU64::new(1);
+
+/// A fresh generator number.
+fn generator_number() -> u64 {
+    GENERATORS.fetch_add(1, Ordering::Relaxed)
+}
 
 /// The on-line trajectory generator for `N` DOFs.
 ///
@@ -88,7 +104,7 @@ static CALCULATIONS: AtomicU64 = AtomicU64::new(1);
 /// Pass the same output every cycle; an output that does not hold this generator's last
 /// trajectory (a fresh one, or one another generator wrote) makes the next `update`
 /// recompute, so the result never depends on which output is passed.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Otg<const N: usize> {
     cycle_time: Real,
     /// The last input, with its current state replaced by the last output.
@@ -96,8 +112,29 @@ pub struct Otg<const N: usize> {
     /// The last calculation used a fallback: recompute in the next cycle.
     retry: bool,
     time: Real,
-    /// The number of the last calculation (0: none yet).
-    calculation: u64,
+    /// This generator's number ([`GENERATORS`]).
+    generator: u64,
+    /// Calculations this generator made.
+    count: u64,
+    /// The last calculation (by this generator, or by the one it was cloned from; none yet:
+    /// the default).
+    calculation: CalculationId,
+}
+
+impl<const N: usize> Clone for Otg<N> {
+    /// The same state, under a new generator number: the clone's calculations are its own,
+    /// while an output holding the last calculation before the clone is recognized by both.
+    fn clone(&self) -> Self {
+        Self {
+            cycle_time: self.cycle_time,
+            last: self.last,
+            retry: self.retry,
+            time: self.time,
+            generator: generator_number(),
+            count: self.count,
+            calculation: self.calculation,
+        }
+    }
 }
 
 impl<const N: usize> Otg<N> {
@@ -108,7 +145,9 @@ impl<const N: usize> Otg<N> {
             last: None,
             retry: false,
             time: 0.0,
-            calculation: 0,
+            generator: generator_number(),
+            count: 0,
+            calculation: CalculationId::default(),
         }
     }
 
@@ -130,13 +169,17 @@ impl<const N: usize> Otg<N> {
         output.new_calculation = false;
         output.calculation_duration_us = 0.0;
         if self.retry
-            || self.calculation == 0
+            || self.calculation == CalculationId::default()
             || output.calculation != self.calculation
             || self.last.as_ref() != Some(input)
         {
             let t0 = Instant::now();
             fallback = calculate(input, &mut output.trajectory);
-            self.calculation = CALCULATIONS.fetch_add(1, Ordering::Relaxed);
+            self.count += 1;
+            self.calculation = CalculationId {
+                generator: self.generator,
+                count: self.count,
+            };
             output.calculation = self.calculation;
             self.retry = fallback.is_some();
             self.time = 0.0;
@@ -169,5 +212,59 @@ impl<const N: usize> Otg<N> {
             Some(k) => OtgStatus::Fallback(k),
             None => OtgStatus::Working,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input(target: Real) -> OtgInput<1> {
+        let mut i = OtgInput::<1>::default();
+        i.target_position = [target];
+        i
+    }
+
+    #[test]
+    fn an_output_is_recognized_only_by_the_generator_that_filled_it() {
+        let (mut a, mut b) = (Otg::<1>::new(0.001), Otg::<1>::new(0.001));
+        let (mut oa, mut ob) = (OtgOutput::<1>::default(), OtgOutput::<1>::default());
+        let (ia, ib) = (input(1.0), input(-1.0));
+        a.update(&ia, &mut oa);
+        b.update(&ib, &mut ob);
+        // The same output and the input passed back: no new calculation.
+        let mut next = ia;
+        oa.pass_to_input(&mut next);
+        a.update(&next, &mut oa);
+        assert!(!oa.new_calculation);
+        // Another generator's output (the same input otherwise) or a fresh one: recomputed.
+        oa.pass_to_input(&mut next);
+        let mut swapped = ob;
+        a.update(&next, &mut swapped);
+        assert!(swapped.new_calculation);
+        // From the state 2 ms into the time-optimal trajectory: the rest of it.
+        let rest = oa.trajectory.duration() - 0.002;
+        assert!((swapped.trajectory.duration() - rest).abs() < 1e-9);
+        swapped.pass_to_input(&mut next);
+        let mut fresh = OtgOutput::<1>::default();
+        a.update(&next, &mut fresh);
+        assert!(fresh.new_calculation);
+        // A clone recognizes the output of the calculation it was cloned after; the two then
+        // count their own calculations under different numbers.
+        let mut c = a.clone();
+        let mut copy = fresh;
+        fresh.pass_to_input(&mut next);
+        c.update(&next, &mut copy);
+        assert!(!copy.new_calculation);
+        let (mut oc, mut oa2) = (OtgOutput::<1>::default(), OtgOutput::<1>::default());
+        c.update(&ib, &mut oc);
+        a.update(&ib, &mut oa2);
+        assert!(oc.new_calculation && oa2.new_calculation);
+        assert_eq!(a.count, c.count);
+        assert_ne!(oc.calculation, oa2.calculation);
+        let mut back = ib;
+        oc.pass_to_input(&mut back);
+        a.update(&back, &mut oc);
+        assert!(oc.new_calculation, "a clone's output is not its original's");
     }
 }
