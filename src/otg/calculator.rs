@@ -62,9 +62,11 @@ const MAX_TRIES: usize = super::step1::MAX_CANDIDATES + 1;
 /// Final-position tolerance of a profile (as the peer), plus 1e-12 of the position magnitudes.
 const TOL_P: Real = 1e-8;
 
-/// Per-DOF work of one calculation.
+/// Per-DOF work of one calculation. The generator keeps one per DOF between calculations
+/// ([`Plans`]), so that a calculation does not initialize them (1.4 kB per DOF); every field is
+/// set or reset before it is read ([`calculate`]).
 #[derive(Clone, Copy, Debug, Default)]
-struct DofPlan {
+pub(crate) struct DofPlan {
     /// Profile holding the brake segments (and, once built, the main part).
     start: Profile,
     problem: Option<PositionProblem>,
@@ -84,6 +86,34 @@ struct DofPlan {
     /// (`missed`) stays valid for every later failure before `missed`'s duration, and a
     /// search that found nothing is never repeated (there is nothing longer).
     missed_after: Option<Real>,
+}
+
+/// The per-DOF work space of a generator's calculations (no state carried from one to the
+/// next: [`calculate`] resets what it reads).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plans<const N: usize>([DofPlan; N]);
+
+impl<const N: usize> Default for Plans<N> {
+    fn default() -> Self {
+        Self([DofPlan::default(); N])
+    }
+}
+
+impl DofPlan {
+    /// Everything a calculation reads before writing it, as [`Default`] has it (the profile
+    /// `start` is restarted and the step-1 slot `s1` set by the calculation itself; `gaps` is
+    /// read only with `s1`, and set with it).
+    #[inline]
+    fn reset(&mut self) {
+        self.problem = None;
+        self.vel = None;
+        self.vel_starts = [0.0; 4];
+        self.brake = 0.0;
+        self.t_min = 0.0;
+        self.sync = false;
+        self.missed = None;
+        self.missed_after = None;
+    }
 }
 
 /// Appends half 1, the cruise and half 2 (reversed) of a family candidate.
@@ -312,10 +342,11 @@ fn build_dof<const N: usize>(
 pub(crate) fn calculate<const N: usize>(
     inp: &OtgInput<N>,
     traj: &mut Trajectory<N>,
+    plans: &mut Plans<N>,
 ) -> Option<FallbackKind> {
     let position = inp.control_interface == ControlInterface::Position;
     let mut fallback: Option<FallbackKind> = None;
-    let mut plans = [DofPlan::default(); N];
+    let plans = &mut plans.0;
     let mut work = CalculationWork::default();
     // One enabled DOF without a minimum duration always takes its own time-optimal profile,
     // and so does every DOF that is not synchronized (a minimum duration only lengthens the
@@ -338,8 +369,10 @@ pub(crate) fn calculate<const N: usize>(
             inp.current_acceleration[i],
         );
         let d = &mut plans[i];
+        d.reset();
         d.start.restart(p0, v0, a0);
         if !inp.enabled[i] {
+            d.s1 = None;
             continue;
         }
         let (b, vb, ab) = brake(v0, a0, &lim, position);
@@ -372,6 +405,7 @@ pub(crate) fn calculate<const N: usize>(
                 None => fallback = Some(FallbackKind::Brake),
             }
         } else {
+            d.s1 = None;
             let tr = velocity_step1(vb, ab, vf, af, &lim);
             d.t_min = d.brake + tr.duration;
             d.vel = Some(tr);
@@ -441,7 +475,7 @@ pub(crate) fn calculate<const N: usize>(
             break;
         };
         first = i;
-        match next_candidate(&plans, t_sync) {
+        match next_candidate(plans, t_sync) {
             Some(t) => t_sync = t,
             None => break,
         }
@@ -521,7 +555,7 @@ pub(crate) fn calculate<const N: usize>(
     traj.work = work;
 
     if inp.synchronization == Synchronization::Phase && position && fallback.is_none() {
-        phase(inp, &plans, traj);
+        phase(inp, plans, traj);
     }
     fallback
 }

@@ -3,7 +3,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use super::calculator::{FallbackKind, calculate};
+use super::calculator::{FallbackKind, Plans, calculate};
 use super::input::{InputError, OtgInput};
 use super::trajectory::Trajectory;
 use crate::Real;
@@ -119,6 +119,8 @@ pub struct Otg<const N: usize> {
     /// The last calculation (by this generator, or by the one it was cloned from; none yet:
     /// the default).
     calculation: CalculationId,
+    /// The calculations' per-DOF work space.
+    plans: Plans<N>,
 }
 
 impl<const N: usize> Clone for Otg<N> {
@@ -133,6 +135,7 @@ impl<const N: usize> Clone for Otg<N> {
             generator: generator_number(),
             count: self.count,
             calculation: self.calculation,
+            plans: Plans::default(),
         }
     }
 }
@@ -148,6 +151,7 @@ impl<const N: usize> Otg<N> {
             generator: generator_number(),
             count: 0,
             calculation: CalculationId::default(),
+            plans: Plans::default(),
         }
     }
 
@@ -174,7 +178,7 @@ impl<const N: usize> Otg<N> {
             || self.last.as_ref() != Some(input)
         {
             let t0 = Instant::now();
-            fallback = calculate(input, &mut output.trajectory);
+            fallback = calculate(input, &mut output.trajectory, &mut self.plans);
             self.count += 1;
             self.calculation = CalculationId {
                 generator: self.generator,
@@ -208,7 +212,7 @@ impl<const N: usize> Otg<N> {
         if let Err(e) = input.validate() {
             return OtgStatus::InvalidInput(e);
         }
-        match calculate(input, trajectory) {
+        match calculate(input, trajectory, &mut self.plans) {
             Some(k) => OtgStatus::Fallback(k),
             None => OtgStatus::Working,
         }
@@ -220,9 +224,84 @@ mod tests {
     use super::*;
 
     fn input(target: Real) -> OtgInput<1> {
-        let mut i = OtgInput::<1>::default();
-        i.target_position = [target];
+        OtgInput::<1> {
+            target_position: [target],
+            ..Default::default()
+        }
+    }
+
+    /// A random valid input of 3 DOFs: every DOF enabled or not, either interface, every
+    /// synchronization, a minimum duration or none, states inside or outside the limits.
+    fn random_input(r: &mut crate::math::SplitMix) -> OtgInput<3> {
+        use super::super::input::{ControlInterface, Synchronization};
+        let mut i = OtgInput::<3>::default();
+        for k in 0..3 {
+            let (vm, am, jm) = (
+                r.range([1.0, 3.0]),
+                r.range([0.5, 2.0]),
+                r.range([1.0, 10.0]),
+            );
+            i.max_velocity[k] = vm;
+            i.max_acceleration[k] = am;
+            i.max_jerk[k] = jm;
+            i.current_position[k] = r.range([-2.0, 2.0]);
+            i.current_velocity[k] = r.range([-1.3, 1.3]) * vm;
+            i.current_acceleration[k] = r.range([-1.2, 1.2]) * am;
+            i.target_position[k] = r.range([-2.0, 2.0]);
+            if r.uniform() < 0.5 {
+                i.target_velocity[k] = r.range([-0.5, 0.5]) * vm;
+                i.target_acceleration[k] = r.range([-0.5, 0.5]) * am;
+            }
+            i.enabled[k] = r.uniform() < 0.8;
+        }
+        i.control_interface = if r.uniform() < 0.8 {
+            ControlInterface::Position
+        } else {
+            ControlInterface::Velocity
+        };
+        i.synchronization = match (4.0 * r.uniform()) as usize {
+            0 => Synchronization::Time,
+            1 => Synchronization::Phase,
+            2 => Synchronization::TimeIfNecessary,
+            _ => Synchronization::None,
+        };
+        if r.uniform() < 0.3 {
+            i.minimum_duration = Some(r.range([0.0, 5.0]));
+        }
         i
+    }
+
+    #[test]
+    fn one_generator_calculates_as_fresh_ones() {
+        // The per-DOF work space a generator keeps between calculations carries nothing from
+        // one to the next: a sequence of unrelated inputs (DOFs enabled and disabled, both
+        // interfaces, every synchronization) on one generator gives, bit for bit, the
+        // trajectories and states of a fresh generator per input.
+        let mut r = crate::math::SplitMix(71);
+        let mut kept = Otg::<3>::new(0.001);
+        let mut out = OtgOutput::<3>::default();
+        let mut n = 0;
+        for _ in 0..20_000 {
+            let i = random_input(&mut r);
+            if i.validate().is_err() {
+                continue;
+            }
+            let (mut fresh, mut fresh_out) = (Otg::<3>::new(0.001), OtgOutput::<3>::default());
+            let (a, b) = (kept.update(&i, &mut out), fresh.update(&i, &mut fresh_out));
+            assert_eq!(a, b, "{i:?}");
+            assert!(out.new_calculation);
+            assert_eq!(out.trajectory, fresh_out.trajectory, "{i:?}");
+            assert_eq!(
+                (out.new_position, out.new_velocity, out.new_acceleration),
+                (
+                    fresh_out.new_position,
+                    fresh_out.new_velocity,
+                    fresh_out.new_acceleration
+                )
+            );
+            n += 1;
+        }
+        assert!(n > 15_000, "{n}");
     }
 
     #[test]

@@ -679,7 +679,10 @@ pub(crate) fn step1(pb: &PositionProblem) -> Option<Step1> {
 /// candidate array on return); `None` when no candidate was found.
 #[inline(never)]
 pub(crate) fn step1_into(pb: &PositionProblem, out: &mut Option<Step1>) {
-    let s = out.insert(Step1::default());
+    // The slot's candidates beyond `count` are never read: emptied, not rewritten.
+    let s = out.get_or_insert_with(Step1::default);
+    s.count = 0;
+    s.best = 0;
     let l = pb.lim;
     let dp = pb.dp;
 
