@@ -37,7 +37,7 @@
 //! - `step2`: a profile of a prescribed duration (cruise at a free velocity); `step2_newton`
 //!   its peak-family roots by bracketed Newton on closed-form slopes.
 //! - `velocity`: the velocity interface (steps 1 and 2).
-//! - `roots`: bounded Brent and bracketed Newton: every iteration count is capped, so a
+//! - `roots`: bounded Brent and bracketed Newton / Halley: every iteration count is capped, so a
 //!   worst-case time exists.
 //! - `calculator`: synchronization (time, phase, time-if-necessary, none, minimum duration),
 //!   checks and the fallback ([`FallbackKind`]).
@@ -88,9 +88,11 @@
 //!   root finder a fixed iteration cap. [`Trajectory::work`] counts what one calculation did.
 //! - Speed: step 1 isolates the roots of the displacement exactly per smooth piece, in the
 //!   peak velocity and in the head / tail families' turning acceleration (stationary points
-//!   from polynomials of degree ≤ 3), then one bracketed Newton per monotone part; step 2's
-//!   peak roots by Newton too. The whole `update` is about 1.03× (instructions) and 1.06–1.10×
-//!   (time, 3–7 DOF; 1.3× at 1 DOF) rsruckig's closed forms (README, OTG section).
+//!   from polynomials of degree ≤ 3), then one bracketed iteration per monotone part (Halley
+//!   steps on the peak family's closed-form slope and curvature, Newton steps in the head / tail
+//!   families); step 2's peak roots by Newton. The whole `update` needs about 0.73× rsruckig's
+//!   instructions at the end of session 10; its times against rsruckig are in the README (OTG
+//!   section).
 
 // Per-DOF arrays are indexed in parallel throughout; index loops read clearer here.
 #![allow(clippy::needless_range_loop)]

@@ -818,7 +818,7 @@ fn peak_roots(
     // the stationary points of D (closed form, see [`PositionProblem::stationary_points`])
     // into monotone sub-intervals, whose direction is the sign of the closed-form slope at
     // their middle ([`slope_sign`]). Each monotone interval with a sign change holds exactly
-    // one root, found by one bracketed Newton (D is continuous across breakpoints). Two roots
+    // one root, found by one bracketed Halley iteration (D is continuous across breakpoints). Two roots
     // close together (a narrow dip) lie on both sides of the stationary point between them.
     // An interval on which D moves away from Δp holds no root and keeps the sign of D − Δp,
     // so its right end is not evaluated (only when a later interval needs it for a bracket).
@@ -1311,13 +1311,10 @@ mod tests {
         assert!((s.t_min() - 2.84906).abs() < 1e-5, "{}", s.t_min());
     }
 
-    #[test]
-    fn peak_root_gives_the_roots_of_brent() {
-        // On every monotone run with a sign change (pieces whose slope bounds show one sign),
-        // the Newton root with the closed-form slope equals Brent's root to a few ulp of the
-        // bracket, or within the rounding of D − Δp; its duration is T at that point.
+    /// Every monotone run with a sign change of `D − Δp` (a piece whose slope bounds show one
+    /// sign) of 3 000 random problems (`Δp` scaled by 0.3): `f(pb, lo, hi, g(lo), g(hi))`.
+    fn monotone_brackets(mut f: impl FnMut(&PositionProblem, Real, Real, Real, Real)) {
         let mut r = crate::math::SplitMix(31);
-        let mut roots = 0;
         for _ in 0..3000 {
             let mut pb = PositionProblem::random(&mut r);
             pb.dp *= 0.3;
@@ -1329,28 +1326,38 @@ mod tests {
                 if monotone_sign(&h1, &h2, lo, hi) == 0.0 {
                     continue;
                 }
-                let g = |x: Real| pb.eval(x).0 - pb.dp;
-                let (ga, gb) = (g(lo), g(hi));
+                let (ga, gb) = (pb.eval(lo).0 - pb.dp, pb.eval(hi).0 - pb.dp);
                 if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
                     continue;
                 }
-                roots += 1;
-                let xb = brent(g, lo, hi, ga, gb);
-                let (xn, tn) = pb.peak_root(lo, hi, ga, gb);
-                let t = pb.eval(xn).1;
-                assert!((tn - t).abs() <= 8.0 * Real::EPSILON * t, "{tn} vs {t}");
-                let (d, _) = pb.eval(xn);
-                let (h1, h2) = pb.halves(xn);
-                let noise = 4.0
-                    * Real::EPSILON
-                    * (h1.displacement.abs() + h2.displacement.abs() + pb.dp.abs());
-                assert!(
-                    (xn - xb).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
-                        || (d - pb.dp).abs() <= noise,
-                    "{pb:?} on [{lo}, {hi}]: Newton {xn}, Brent {xb}"
-                );
+                f(&pb, lo, hi, ga, gb);
             }
         }
+    }
+
+    #[test]
+    fn peak_root_gives_the_roots_of_brent() {
+        // On every monotone run with a sign change, the root with the closed-form slope and
+        // curvature equals Brent's root to a few ulp of the bracket, or within the rounding of
+        // D − Δp; its duration is T at that point.
+        let mut roots = 0;
+        monotone_brackets(|pb, lo, hi, ga, gb| {
+            roots += 1;
+            let g = |x: Real| pb.eval(x).0 - pb.dp;
+            let xb = brent(g, lo, hi, ga, gb);
+            let (xn, tn) = pb.peak_root(lo, hi, ga, gb);
+            let t = pb.eval(xn).1;
+            assert!((tn - t).abs() <= 8.0 * Real::EPSILON * t, "{tn} vs {t}");
+            let (d, _) = pb.eval(xn);
+            let (h1, h2) = pb.halves(xn);
+            let noise =
+                4.0 * Real::EPSILON * (h1.displacement.abs() + h2.displacement.abs() + pb.dp.abs());
+            assert!(
+                (xn - xb).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
+                    || (d - pb.dp).abs() <= noise,
+                "{pb:?} on [{lo}, {hi}]: Halley {xn}, Brent {xb}"
+            );
+        });
         assert!(roots > 1000, "{roots}");
     }
 
@@ -1358,50 +1365,34 @@ mod tests {
     fn halley_steps_save_evaluations() {
         // On the monotone runs of `peak_root_gives_the_roots_of_brent`, the root with the
         // closed-form curvature (Halley steps) against the same search without it (Newton
-        // steps): the same root up to the rounding, in at most 80 % of the evaluations (5 032
-        // against 6 713 on 1 356 roots).
+        // steps): the same root up to the rounding, in at most 80 % of the evaluations (5 031
+        // against 6 714 on 1 356 roots).
         use super::super::roots::curved_root;
-        let mut r = crate::math::SplitMix(31);
         let (mut roots, mut halley, mut newton) = (0, 0, 0);
-        for _ in 0..3000 {
-            let mut pb = PositionProblem::random(&mut r);
-            pb.dp *= 0.3;
-            let ev = PeakEval::new(&pb);
-            let mut pts = [0.0; 8];
-            let n = pb.breakpoints(&mut pts);
-            for k in 0..n - 1 {
-                let (lo, hi) = (pts[k], pts[k + 1]);
-                let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
-                if monotone_sign(&h1, &h2, lo, hi) == 0.0 {
-                    continue;
-                }
-                let (ga, gb) = (ev.eval(lo).0, ev.eval(hi).0);
-                if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
-                    continue;
-                }
-                roots += 1;
-                let count = |curved: bool, evals: &mut usize| {
-                    let calls = core::cell::Cell::new(0);
-                    let f = |x: Real| {
-                        calls.set(calls.get() + 1);
-                        let p = ev.at(x);
-                        let c = if curved { p.curvature } else { 0.0 };
-                        (p.residual, p.duration, p.slope, c, p.noise)
-                    };
-                    let (x, _, g) = curved_root(f, lo, hi, ga, gb);
-                    *evals += calls.get();
-                    (x, g)
+        monotone_brackets(|pb, lo, hi, ga, gb| {
+            roots += 1;
+            let ev = PeakEval::new(pb);
+            let count = |curved: bool, evals: &mut usize| {
+                let calls = core::cell::Cell::new(0);
+                let f = |x: Real| {
+                    calls.set(calls.get() + 1);
+                    let p = ev.at(x);
+                    let c = if curved { p.curvature } else { 0.0 };
+                    (p.residual, p.duration, p.slope, c, p.noise)
                 };
-                let (xh, gh) = count(true, &mut halley);
-                let (xn, gn) = count(false, &mut newton);
-                let noise = 4.0 * ev.at(xh).noise;
-                assert!(
-                    (xh - xn).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
-                        || (gh.abs() <= noise && gn.abs() <= noise),
-                    "{pb:?} on [{lo}, {hi}]: Halley {xh} ({gh}), Newton {xn} ({gn})"
-                );
-            }
-        }
+                let (x, _, g) = curved_root(f, lo, hi, ga, gb);
+                *evals += calls.get();
+                (x, g)
+            };
+            let (xh, gh) = count(true, &mut halley);
+            let (xn, gn) = count(false, &mut newton);
+            let noise = 4.0 * ev.at(xh).noise;
+            assert!(
+                (xh - xn).abs() <= 1e-13 * (1.0 + lo.abs().max(hi.abs()))
+                    || (gh.abs() <= noise && gn.abs() <= noise),
+                "{pb:?} on [{lo}, {hi}]: Halley {xh} ({gh}), Newton {xn} ({gn})"
+            );
+        });
         assert!(roots > 1000, "{roots}");
         assert!(
             halley * 100 <= 80 * newton,
