@@ -945,6 +945,11 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
     if g_hi < 0.0 || ev.min_duration(floor.0, l.v_max) >= s.shortest() {
         return;
     }
+    // Nor where `D` stays above `Δp` there: the sum of the halves' own minima does (90 % of
+    // the searches that remain on the wide 1-DOF family, which find a root in 4 %).
+    if ev.min_residual(floor.0, l.v_max) > 0.0 {
+        return;
+    }
     // The candidates in the negated problem's terms while its scan adds, so that the duplicate
     // test of `Step1::add` compares values of one problem (its root at `−x` is this one's `x`).
     negate_vp(s);
@@ -1149,6 +1154,35 @@ mod tests {
         // side (within the rounding: 99.03 % identical, worst 1.2e-14 relative at seed 53).
         assert!(identical * 100 > 95 * n, "{identical} of {n}");
         assert!(worst < 1e-11, "{worst}");
+    }
+
+    #[test]
+    fn min_residual_bounds_the_residual() {
+        // On random intervals (a quarter of the problems tracking-like: `D − Δp` touching zero
+        // at a kink) the bound never exceeds `D − Δp` sampled on 401 points, and where every
+        // sample is positive it shows so in most cases (7 091 of 7 912).
+        let mut r = crate::math::SplitMix(61);
+        let (mut positive, mut shown) = (0, 0);
+        for _ in 0..20_000 {
+            let mut pb = PositionProblem::random(&mut r);
+            if r.uniform() < 0.25 {
+                pb.dp = pb.eval(pb.vf).0 + 1e-3 * pb.vf;
+            }
+            let ev = PeakEval::new(&pb);
+            let l = pb.lim;
+            let (x, y) = (r.range([l.v_min, l.v_max]), r.range([l.v_min, l.v_max]));
+            let (lo, hi) = (x.min(y), x.max(y));
+            let bound = ev.min_residual(lo, hi);
+            let mut least = Real::INFINITY;
+            for i in 0..=400 {
+                let vp = lo + (hi - lo) * (i as Real) / 400.0;
+                least = least.min(ev.eval(vp).0);
+            }
+            assert!(bound <= least, "{pb:?} on [{lo}, {hi}]: {bound} > {least}");
+            positive += usize::from(least > 0.0);
+            shown += usize::from(bound > 0.0);
+        }
+        assert!(shown * 2 > positive, "{shown} of {positive}");
     }
 
     #[test]

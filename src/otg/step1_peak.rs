@@ -143,6 +143,71 @@ impl PeakHalf {
         }
     }
 
+    /// The minimum of this half's displacement on `[lo, hi]` (`lo ≤ hi`; `−∞` where not
+    /// shown). The half is continuous and has four smooth pieces in `vp`, bounded by the plateau
+    /// onsets and the change of direction (`v0 − plateau_dv↓ ≤ v0 + direct ≤ v0 + plateau_dv↑`):
+    /// down with a plateau, down, up, up with a plateau. On each its slope is `N/(J·u)` with
+    /// `u > 0` and `N = n0 + n1·vp` ([`HalfSlope`](super::step1::HalfSlope): `n0 = L²/2`,
+    /// `n1 = s·J` on a plateau, `n0 = (a0²/2 − s·J·v0)/2`, `n1 = 3/2·s·J` without). So the
+    /// minimum is where the sign of `N` turns from `−` to `+` (an end of the interval counting
+    /// as such on its outer side), inside a piece or at a piece boundary, and the half is
+    /// evaluated there only.
+    pub fn min_on(&self, lo: Real, hi: Real) -> Real {
+        let min = |x: Real, y: Real| if x < y { x } else { y };
+        let max = |x: Real, y: Real| if x > y { x } else { y };
+        // The boundaries, kept ascending under rounding by compare-exchanges.
+        let (b0, b1, b2) = (
+            self.v0 - self.down.plateau_dv,
+            self.v0 + self.direct,
+            self.v0 + self.up.plateau_dv,
+        );
+        let (b0, b1) = (min(b0, b1), max(b0, b1));
+        let (b1, b2) = (min(b1, b2), max(b1, b2));
+        let (b0, b1) = (min(b0, b1), max(b0, b1));
+        let free = |d: &Direction| {
+            (
+                0.5 * (self.h - self.jm * d.s * self.v0),
+                1.5 * d.s * self.jm,
+            )
+        };
+        let plateau = |d: &Direction| (0.5 * d.lim2, d.s * self.jm);
+        let pieces = [
+            (b0, plateau(&self.down)),
+            (b1, free(&self.down)),
+            (b2, free(&self.up)),
+            (hi, plateau(&self.up)),
+        ];
+        let (mut least, mut found) = (Real::INFINITY, false);
+        // Whether the slope just left of the current point is `≤ 0` (at `lo`: taken so).
+        let mut falling = true;
+        let mut a = lo;
+        for (end, (n0, n1)) in pieces {
+            let b = min(end, hi);
+            if !(b > a) {
+                continue;
+            }
+            let (na, nb) = (n0 + n1 * a, n0 + n1 * b);
+            if na.is_nan() || nb.is_nan() {
+                return Real::NEG_INFINITY;
+            }
+            if falling && na >= 0.0 {
+                least = min(least, self.at(a).displacement);
+                found = true;
+            }
+            if na < 0.0 && nb > 0.0 {
+                least = min(least, self.at(-n0 / n1).displacement);
+                found = true;
+            }
+            falling = nb <= 0.0;
+            a = b;
+        }
+        if falling {
+            least = min(least, self.at(hi).displacement);
+            found = true;
+        }
+        if found { least } else { Real::NEG_INFINITY }
+    }
+
     /// Displacement, duration and slope at peak velocity `vp` (the case split of
     /// `transition`: direction, then plateau when `a0²/2 + J·s·(vp − v0) > lim²`).
     #[inline(always)]
@@ -258,6 +323,15 @@ impl PeakEval {
     pub fn min_duration(&self, lo: Real, hi: Real) -> Real {
         let at = |h: &PeakHalf| h.at((h.v0 + h.direct).max(lo).min(hi)).duration;
         at(&self.h1) + at(&self.h2)
+    }
+
+    /// A lower bound of `D − Δp` on `[lo, hi]` (`lo ≤ hi`), less a rounding margin (positive:
+    /// no root there; `−∞` where it shows nothing): the sum of the two halves' minima there
+    /// ([`PeakHalf::min_on`]).
+    pub fn min_residual(&self, lo: Real, hi: Real) -> Real {
+        let (m1, m2) = (self.h1.min_on(lo, hi), self.h2.min_on(lo, hi));
+        let margin = 1e-12 * (m1.abs() + m2.abs() + self.dp.abs());
+        m1 + m2 - self.dp - margin
     }
 
     /// `(D(vp) − Δp, T(vp))`.
