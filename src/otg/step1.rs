@@ -897,7 +897,11 @@ fn peak_roots(
         let (lower, upper) = scaled_slope_bounds(&h1, &h2, lo, hi);
         let ga = if at.1.is_nan() { g(lo) } else { at.1 };
         at.1 = ga;
-        if piece_keeps_sign(ga, lower, upper, (hi - lo) / l.j_max) {
+        // Nor one on which the halves' own extremes keep `D` on the side of `ga`.
+        if piece_keeps_sign(ga, lower, upper, (hi - lo) / l.j_max)
+            || (ga > 0.0 && ev.min_residual(lo, hi) > 0.0)
+            || (ga < 0.0 && ev.max_residual(lo, hi) < 0.0)
+        {
             at = (hi, Real::NAN, sign_of(ga));
             run_end = hi;
             continue;
@@ -1157,12 +1161,13 @@ mod tests {
     }
 
     #[test]
-    fn min_residual_bounds_the_residual() {
+    fn residual_bounds_hold() {
         // On random intervals (a quarter of the problems tracking-like: `D − Δp` touching zero
-        // at a kink) the bound never exceeds `D − Δp` sampled on 401 points, and where every
-        // sample is positive it shows so in most cases (7 091 of 7 912).
+        // at a kink) the lower bound never exceeds `D − Δp` sampled on 401 points nor the upper
+        // bound falls below it, and where every sample has one sign the bound shows it in most
+        // cases (7 091 of 7 912 positive, 6 915 of 7 721 negative).
         let mut r = crate::math::SplitMix(61);
-        let (mut positive, mut shown) = (0, 0);
+        let (mut positive, mut shown_above, mut negative, mut shown_below) = (0, 0, 0, 0);
         for _ in 0..20_000 {
             let mut pb = PositionProblem::random(&mut r);
             if r.uniform() < 0.25 {
@@ -1172,17 +1177,22 @@ mod tests {
             let l = pb.lim;
             let (x, y) = (r.range([l.v_min, l.v_max]), r.range([l.v_min, l.v_max]));
             let (lo, hi) = (x.min(y), x.max(y));
-            let bound = ev.min_residual(lo, hi);
-            let mut least = Real::INFINITY;
+            let (below, above) = (ev.min_residual(lo, hi), ev.max_residual(lo, hi));
+            let (mut least, mut most) = (Real::INFINITY, Real::NEG_INFINITY);
             for i in 0..=400 {
-                let vp = lo + (hi - lo) * (i as Real) / 400.0;
-                least = least.min(ev.eval(vp).0);
+                let g = ev.eval(lo + (hi - lo) * (i as Real) / 400.0).0;
+                least = least.min(g);
+                most = most.max(g);
             }
-            assert!(bound <= least, "{pb:?} on [{lo}, {hi}]: {bound} > {least}");
+            assert!(below <= least, "{pb:?} on [{lo}, {hi}]: {below} > {least}");
+            assert!(above >= most, "{pb:?} on [{lo}, {hi}]: {above} < {most}");
             positive += usize::from(least > 0.0);
-            shown += usize::from(bound > 0.0);
+            shown_above += usize::from(below > 0.0);
+            negative += usize::from(most < 0.0);
+            shown_below += usize::from(above < 0.0);
         }
-        assert!(shown * 2 > positive, "{shown} of {positive}");
+        assert!(shown_above * 2 > positive, "{shown_above} of {positive}");
+        assert!(shown_below * 2 > negative, "{shown_below} of {negative}");
     }
 
     #[test]

@@ -143,16 +143,17 @@ impl PeakHalf {
         }
     }
 
-    /// The minimum of this half's displacement on `[lo, hi]` (`lo ≤ hi`; `−∞` where not
-    /// shown). The half is continuous and has four smooth pieces in `vp`, bounded by the plateau
-    /// onsets and the change of direction (`v0 − plateau_dv↓ ≤ v0 + direct ≤ v0 + plateau_dv↑`):
-    /// down with a plateau, down, up, up with a plateau. On each its slope is `N/(J·u)` with
-    /// `u > 0` and `N = n0 + n1·vp` ([`HalfSlope`](super::step1::HalfSlope): `n0 = L²/2`,
-    /// `n1 = s·J` on a plateau, `n0 = (a0²/2 − s·J·v0)/2`, `n1 = 3/2·s·J` without). So the
-    /// minimum is where the sign of `N` turns from `−` to `+` (an end of the interval counting
-    /// as such on its outer side), inside a piece or at a piece boundary, and the half is
-    /// evaluated there only.
-    pub fn min_on(&self, lo: Real, hi: Real) -> Real {
+    /// The minimum (`side = 1`; `side = −1`: the maximum) of this half's displacement on
+    /// `[lo, hi]` (`lo ≤ hi`; `∓∞` where not shown). The half is continuous and has four smooth
+    /// pieces in `vp`, bounded by the plateau onsets and the change of direction
+    /// (`v0 − plateau_dv↓ ≤ v0 + direct ≤ v0 + plateau_dv↑`): down with a plateau, down, up, up
+    /// with a plateau. On each its slope is `N/(J·u)` with `u > 0` and `N = n0 + n1·vp`
+    /// ([`HalfSlope`](super::step1::HalfSlope): `n0 = L²/2`, `n1 = s·J` on a plateau,
+    /// `n0 = (a0²/2 − s·J·v0)/2`, `n1 = 3/2·s·J` without). So the minimum is where the sign of
+    /// `N` turns from `−` to `+` (the maximum: from `+` to `−`), an end of the interval counting
+    /// as such on its outer side, inside a piece or at a piece boundary; the half is evaluated
+    /// there only.
+    pub fn extreme_on(&self, lo: Real, hi: Real, side: Real) -> Real {
         let min = |x: Real, y: Real| if x < y { x } else { y };
         let max = |x: Real, y: Real| if x > y { x } else { y };
         // The boundaries, kept ascending under rounding by compare-exchanges.
@@ -164,13 +165,12 @@ impl PeakHalf {
         let (b0, b1) = (min(b0, b1), max(b0, b1));
         let (b1, b2) = (min(b1, b2), max(b1, b2));
         let (b0, b1) = (min(b0, b1), max(b0, b1));
+        // `side·N` on each piece, so that the search is always for a minimum of `side·D`.
         let free = |d: &Direction| {
-            (
-                0.5 * (self.h - self.jm * d.s * self.v0),
-                1.5 * d.s * self.jm,
-            )
+            let n0 = 0.5 * (self.h - self.jm * d.s * self.v0);
+            (side * n0, side * 1.5 * d.s * self.jm)
         };
-        let plateau = |d: &Direction| (0.5 * d.lim2, d.s * self.jm);
+        let plateau = |d: &Direction| (side * 0.5 * d.lim2, side * d.s * self.jm);
         let pieces = [
             (b0, plateau(&self.down)),
             (b1, free(&self.down)),
@@ -178,7 +178,8 @@ impl PeakHalf {
             (hi, plateau(&self.up)),
         ];
         let (mut least, mut found) = (Real::INFINITY, false);
-        // Whether the slope just left of the current point is `≤ 0` (at `lo`: taken so).
+        // Whether the slope of `side·D` just left of the current point is `≤ 0` (at `lo`:
+        // taken so).
         let mut falling = true;
         let mut a = lo;
         for (end, (n0, n1)) in pieces {
@@ -188,24 +189,24 @@ impl PeakHalf {
             }
             let (na, nb) = (n0 + n1 * a, n0 + n1 * b);
             if na.is_nan() || nb.is_nan() {
-                return Real::NEG_INFINITY;
+                return side * Real::NEG_INFINITY;
             }
             if falling && na >= 0.0 {
-                least = min(least, self.at(a).displacement);
+                least = min(least, side * self.at(a).displacement);
                 found = true;
             }
             if na < 0.0 && nb > 0.0 {
-                least = min(least, self.at(-n0 / n1).displacement);
+                least = min(least, side * self.at(-n0 / n1).displacement);
                 found = true;
             }
             falling = nb <= 0.0;
             a = b;
         }
         if falling {
-            least = min(least, self.at(hi).displacement);
+            least = min(least, side * self.at(hi).displacement);
             found = true;
         }
-        if found { least } else { Real::NEG_INFINITY }
+        side * if found { least } else { Real::NEG_INFINITY }
     }
 
     /// Displacement, duration and slope at peak velocity `vp` (the case split of
@@ -327,11 +328,25 @@ impl PeakEval {
 
     /// A lower bound of `D − Δp` on `[lo, hi]` (`lo ≤ hi`), less a rounding margin (positive:
     /// no root there; `−∞` where it shows nothing): the sum of the two halves' minima there
-    /// ([`PeakHalf::min_on`]).
+    /// ([`PeakHalf::extreme_on`]).
     pub fn min_residual(&self, lo: Real, hi: Real) -> Real {
-        let (m1, m2) = (self.h1.min_on(lo, hi), self.h2.min_on(lo, hi));
+        let (m1, m2) = (
+            self.h1.extreme_on(lo, hi, 1.0),
+            self.h2.extreme_on(lo, hi, 1.0),
+        );
         let margin = 1e-12 * (m1.abs() + m2.abs() + self.dp.abs());
         m1 + m2 - self.dp - margin
+    }
+
+    /// An upper bound of `D − Δp` on `[lo, hi]`, plus a rounding margin (negative: no root
+    /// there; `+∞` where it shows nothing): the sum of the two halves' maxima there.
+    pub fn max_residual(&self, lo: Real, hi: Real) -> Real {
+        let (m1, m2) = (
+            self.h1.extreme_on(lo, hi, -1.0),
+            self.h2.extreme_on(lo, hi, -1.0),
+        );
+        let margin = 1e-12 * (m1.abs() + m2.abs() + self.dp.abs());
+        m1 + m2 - self.dp + margin
     }
 
     /// `(D(vp) − Δp, T(vp))`.
