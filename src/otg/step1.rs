@@ -1,34 +1,33 @@
-//! Step 1 (position interface): the time-optimal profile of one DOF, and its other
-//! time-extremal profiles (the ends of its feasible duration ranges).
+//! Step 1 (position interface): the time-optimal profile of one DOF, and its other time-extremal
+//! profiles (the ends of its feasible duration ranges).
 //!
-//! Every profile is written as *half 1* (the time-optimal velocity transition from the start
-//! state `(v0, a0)` to a peak velocity `vp` at zero acceleration), an optional cruise at `vp`,
-//! and *half 2* (the time-optimal transition from `(vp, 0)` to the target `(vf, af)`, computed
-//! backwards in time). The displacement `D(vp)` of the two halves is a continuous, piecewise
-//! smooth function of `vp`; its breakpoints are where a half changes direction or starts an
-//! acceleration plateau. Step 1 candidates are the roots of `D(vp) = Δp` on `[v_min, v_max]`
-//! and the cruises at `v_max` / `v_min` when `D` there falls short. On every smooth piece the
-//! slope of `D` has the closed form of [`HalfSlope`]. Where interval bounds of that slope over
-//! the piece show one sign, the piece is monotone, and consecutive monotone pieces of one
-//! direction are merged (only the ends of the merged run are evaluated); any other piece on
-//! which those bounds show that `D − Δp` keeps the sign of its left end (mean value theorem)
-//! holds no root and is passed over; the rest are split into monotone sub-intervals at the
-//! zeros of the slope, the roots of a polynomial of degree ≤ 3 (searched only where the two
-//! halves' slope numerators have opposite signs, the only place a zero can be). Each
-//! monotone interval holds at most one root, found by one bracketed Halley iteration on the
-//! closed-form slope and curvature ([`PeakEval::root`]; no sampling, no local searches). `D`, `T` and the
-//! slope are evaluated by [`PeakEval`] (the halves' constants computed once per call), not
-//! by [`transition`]. The head / tail families are searched only where they
-//! can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
+//! Every profile is written as *half 1* (the time-optimal velocity transition from the start state
+//! `(v0, a0)` to a peak velocity `vp` at zero acceleration), an optional cruise at `vp`, and *half
+//! 2* (the time-optimal transition from `(vp, 0)` to the target `(vf, af)`, computed backwards in
+//! time). The displacement `D(vp)` of the two halves is a continuous, piecewise smooth function of
+//! `vp`; its breakpoints are where a half changes direction or starts an acceleration plateau. Step
+//! 1 candidates are the roots of `D(vp) = Δp` on `[v_min, v_max]` and the cruises at `v_max` /
+//! `v_min` when `D` there falls short. On every smooth piece the slope of `D` has the closed form
+//! of [`HalfSlope`]. Where interval bounds of that slope over the piece show one sign, the piece is
+//! monotone, and consecutive monotone pieces of one direction are merged (only the ends of the
+//! merged run are evaluated); any other piece on which those bounds show that `D − Δp` keeps the
+//! sign of its left end (mean value theorem), or on which the two halves' own extremes do
+//! ([`PeakEval::min_residual`], [`PeakEval::max_residual`]), holds no root and is passed over; the
+//! rest are split into monotone sub-intervals at the zeros of the slope, the roots of a polynomial
+//! of degree ≤ 3 (searched only where the two halves' slope numerators have opposite signs, the
+//! only place a zero can be). Each monotone interval holds at most one root, found by one bracketed
+//! Halley iteration on the closed-form slope and curvature ([`PeakEval::root`]; no sampling, no
+//! local searches). `D`, `T` and the slope are evaluated by [`PeakEval`] (the halves' constants
+//! computed once per call), not by [`transition`]. The head / tail families are searched only where
+//! they can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
 //! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
 //! ranges, from which `blocked.rs` decides the blocked intervals gap by gap. A target at rest
-//! (`vf = af = 0`) has no blocked interval (any longer duration: arrive, then wait), so there
-//! only the optimum is searched: the extreme root of `D(vp) = Δp` on the side of the target
-//! from the quickest stop, the scan stopping at it ([`rest_peak`]). With
-//! [`PositionProblem::optimum_only`] the shortest peak profile is the lowest or the highest
-//! candidate, so only those two are searched ([`extreme_roots`]). The calculator
-//! calls [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the
-//! candidate array on return).
+//! (`vf = af = 0`) has no blocked interval (any longer duration: arrive, then wait), so there only
+//! the optimum is searched: the extreme root of `D(vp) = Δp` on the side of the target from the
+//! quickest stop, the scan stopping at it ([`rest_peak`]). With [`PositionProblem::optimum_only`]
+//! the shortest peak profile is the lowest or the highest candidate, so only those two are searched
+//! ([`extreme_roots`]). The calculator calls [`step1_into`], which writes the result into its
+//! per-DOF slot in place (no copy of the candidate array on return).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
@@ -818,10 +817,11 @@ fn peak_roots(
     // the stationary points of D (closed form, see [`PositionProblem::stationary_points`])
     // into monotone sub-intervals, whose direction is the sign of the closed-form slope at
     // their middle ([`slope_sign`]). Each monotone interval with a sign change holds exactly
-    // one root, found by one bracketed Halley iteration (D is continuous across breakpoints). Two roots
-    // close together (a narrow dip) lie on both sides of the stationary point between them.
-    // An interval on which D moves away from Δp holds no root and keeps the sign of D − Δp,
-    // so its right end is not evaluated (only when a later interval needs it for a bracket).
+    // one root, found by one bracketed Halley iteration (D is continuous across breakpoints).
+    // Two roots close together (a narrow dip) lie on both sides of the stationary point
+    // between them. An interval on which D moves away from Δp holds no root and keeps the
+    // sign of D − Δp, so its right end is not evaluated (only when a later interval needs it
+    // for a bracket).
     let root = |s: &mut Step1, x: Real| {
         let (lx, lt) = last.get();
         let t = if lx == x { lt } else { ev.eval(x).1 };
@@ -932,7 +932,10 @@ fn peak_roots(
 /// the cruise at `v_min` (`g_lo > 0`) or the first root of the upward scan; the highest the
 /// cruise at `v_max` (`g_hi < 0`) or the first root of the negated problem's upward scan,
 /// which ends where the monotone interval of the lowest root ended (no root between). The
-/// roots in between (dips of `D` near breakpoints, as in tracking states) are not searched.
+/// roots in between (dips of `D` near breakpoints, as in tracking states) are not searched,
+/// nor the highest where a lower bound of `T` above that interval is not below the best
+/// candidate ([`PeakEval::min_duration`]) or `D` is shown to stay above `Δp` there
+/// ([`PeakEval::min_residual`]).
 fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real, g_hi: Real) {
     let l = pb.lim;
     let floor = if g_lo > 0.0 {
@@ -1191,6 +1194,10 @@ mod tests {
             negative += usize::from(most < 0.0);
             shown_below += usize::from(above < 0.0);
         }
+        eprintln!(
+            "residual bounds: shown positive on {shown_above} of {positive}, negative on \
+             {shown_below} of {negative} intervals"
+        );
         assert!(shown_above * 2 > positive, "{shown_above} of {positive}");
         assert!(shown_below * 2 > negative, "{shown_below} of {negative}");
     }
@@ -1437,6 +1444,7 @@ mod tests {
                 "{pb:?} on [{lo}, {hi}]: Halley {xh} ({gh}), Newton {xn} ({gn})"
             );
         });
+        eprintln!("halley: {halley} evaluations against Newton's {newton} on {roots} roots");
         assert!(roots > 1000, "{roots}");
         assert!(
             halley * 100 <= 80 * newton,

@@ -15,7 +15,10 @@
 //! of [`HalfSlope`](super::step1::HalfSlope), from the same `u`.
 //!
 //! [`PeakEval::root`] is step 1's root finder on a monotone interval (bracketed Halley steps on
-//! this slope and its derivative, bisection otherwise); the hot path never calls `transition` for a peak profile.
+//! this slope and its derivative, bisection otherwise); the hot path never calls `transition`
+//! for a peak profile. [`PeakEval::min_duration`], [`PeakEval::min_residual`] and
+//! [`PeakEval::max_residual`] bound `T` and `D − Δp` on an interval from each half's own shape,
+//! so that step 1 can pass over stretches without a root search.
 
 use super::step1::PositionProblem;
 use crate::Real;
@@ -209,7 +212,7 @@ impl PeakHalf {
         side * if found { least } else { Real::NEG_INFINITY }
     }
 
-    /// Displacement, duration and slope at peak velocity `vp` (the case split of
+    /// Displacement, duration, slope and curvature at peak velocity `vp` (the case split of
     /// `transition`: direction, then plateau when `a0²/2 + J·s·(vp − v0) > lim²`).
     #[inline(always)]
     pub fn at(&self, vp: Real) -> HalfAt {
@@ -358,10 +361,10 @@ impl PeakEval {
 
     /// The root `(vp, T(vp))` of `D(vp) = Δp` in `[a, b]`, where `D` is monotone and
     /// `ga = D(a) − Δp`, `gb = D(b) − Δp` have opposite signs: [`curved_root`] with the
-    /// closed-form slope and curvature (`D` is smooth on each piece and continuous across breakpoints). The
-    /// returned point is the evaluated one of smallest residual (where `D` is steep, near a
-    /// vanishing peak acceleration where it grows like a square root, the two sides of the
-    /// sign change can differ by more than the rounding).
+    /// closed-form slope and curvature (`D` is smooth on each piece and continuous across
+    /// breakpoints). The returned point is the evaluated one of smallest residual (where `D`
+    /// is steep, near a vanishing peak acceleration where it grows like a square root, the two
+    /// sides of the sign change can differ by more than the rounding).
     pub fn root(&self, a: Real, b: Real, ga: Real, gb: Real) -> (Real, Real) {
         let point = |x: Real| {
             let p = self.at(x);
@@ -435,6 +438,7 @@ mod tests {
                 checked += 1;
             }
         }
+        eprintln!("curvature: {checked} points checked");
         assert!(checked > 100_000, "{checked}");
     }
 
@@ -465,6 +469,7 @@ mod tests {
             n += 1;
             tight += usize::from(least <= bound * (1.0 + 1e-3));
         }
+        eprintln!("min_duration: within 0.1 % of the least sample on {tight} of {n} intervals");
         assert!(tight * 5 > n, "{tight} of {n}");
     }
 
