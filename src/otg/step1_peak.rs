@@ -187,7 +187,8 @@ impl PeakHalf {
         let mut a = lo;
         for (end, (n0, n1)) in pieces {
             let b = min(end, hi);
-            if !(b > a) {
+            // Empty (or NaN) pieces are passed over.
+            if b.partial_cmp(&a) != Some(core::cmp::Ordering::Greater) {
                 continue;
             }
             let (na, nb) = (n0 + n1 * a, n0 + n1 * b);
