@@ -102,12 +102,11 @@ impl<const N: usize> Default for Plans<N> {
 impl DofPlan {
     /// Everything a calculation reads before writing it, as [`Default`] has it (the profile
     /// `start` is restarted and the step-1 slot `s1` set by the calculation itself; `gaps` is
-    /// read only with `s1`, and set with it).
+    /// read only with `s1` and `vel_starts` only with `vel`, each set with it).
     #[inline]
     fn reset(&mut self) {
         self.problem = None;
         self.vel = None;
-        self.vel_starts = [0.0; 4];
         self.brake = 0.0;
         self.t_min = 0.0;
         self.sync = false;

@@ -114,10 +114,9 @@ pub struct Otg<const N: usize> {
     time: Real,
     /// This generator's number ([`GENERATORS`]).
     generator: u64,
-    /// Calculations this generator made.
-    count: u64,
     /// The last calculation (by this generator, or by the one it was cloned from; none yet:
-    /// the default).
+    /// the default). The next one is `(generator, count + 1)`: after a clone the count goes on
+    /// under the new number.
     calculation: CalculationId,
     /// The calculations' per-DOF work space.
     plans: Plans<N>,
@@ -133,7 +132,6 @@ impl<const N: usize> Clone for Otg<N> {
             retry: self.retry,
             time: self.time,
             generator: generator_number(),
-            count: self.count,
             calculation: self.calculation,
             plans: Plans::default(),
         }
@@ -149,7 +147,6 @@ impl<const N: usize> Otg<N> {
             retry: false,
             time: 0.0,
             generator: generator_number(),
-            count: 0,
             calculation: CalculationId::default(),
             plans: Plans::default(),
         }
@@ -179,10 +176,9 @@ impl<const N: usize> Otg<N> {
         {
             let t0 = Instant::now();
             fallback = calculate(input, &mut output.trajectory, &mut self.plans);
-            self.count += 1;
             self.calculation = CalculationId {
                 generator: self.generator,
-                count: self.count,
+                count: self.calculation.count + 1,
             };
             output.calculation = self.calculation;
             self.retry = fallback.is_some();
@@ -339,7 +335,7 @@ mod tests {
         c.update(&ib, &mut oc);
         a.update(&ib, &mut oa2);
         assert!(oc.new_calculation && oa2.new_calculation);
-        assert_eq!(a.count, c.count);
+        assert_eq!(oc.calculation.count, oa2.calculation.count);
         assert_ne!(oc.calculation, oa2.calculation);
         let mut back = ib;
         oc.pass_to_input(&mut back);

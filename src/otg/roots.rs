@@ -373,8 +373,7 @@ pub(crate) fn curved_root(
         let newton = if d2 == 0.0 {
             x - g / d
         } else {
-            let d_sq = d * d;
-            let den = d_sq - 0.5 * g * d2;
+            let den = d * d - 0.5 * g * d2;
             if den > 0.0 {
                 x - g * d / den
             } else {

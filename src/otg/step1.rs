@@ -302,17 +302,10 @@ impl PositionProblem {
         let l = &self.lim;
         let j2 = 2.0 * l.j_max;
         let (v0, a0, vf, af) = (self.v0, self.a0, self.vf, self.af);
-        // The order holds in exact arithmetic; three compare-exchanges keep it whatever the
-        // rounding (or an acceleration a rounding outside its limits). `min` / `max` below
-        // are written as the selects of the `minsd` / `maxsd` instructions (no NaN here), so
-        // that they compile to those instead of branches.
-        let min = |x: Real, y: Real| if x < y { x } else { y };
-        let max = |x: Real, y: Real| if x > y { x } else { y };
+        // The order holds in exact arithmetic; `sorted3` keeps it whatever the rounding (or an
+        // acceleration a rounding outside its limits).
         let sorted = |lo: Real, mid: Real, hi: Real| {
-            let order = |x: Real, y: Real| (min(x, y), max(x, y));
-            let (lo, mid) = order(lo, mid);
-            let (mid, hi) = order(mid, hi);
-            let (lo, mid) = order(lo, mid);
+            let [lo, mid, hi] = sorted3(lo, mid, hi);
             [lo, mid, hi, Real::INFINITY]
         };
         let first = sorted(
@@ -325,7 +318,9 @@ impl PositionProblem {
             vf - af * af.abs() / j2,
             vf + (2.0 * l.a_min * l.a_min - af * af) / j2,
         );
-        // Merge (each triple ends in +∞, so that an exhausted one is never taken).
+        // Merge (each triple ends in +∞, so that an exhausted one is never taken), by the
+        // select of `minsd` (no NaN here).
+        let min = |x: Real, y: Real| if x < y { x } else { y };
         let mut merged = [0.0; 6];
         let (mut i, mut j) = (0, 0);
         for m in &mut merged {
@@ -344,6 +339,18 @@ impl PositionProblem {
         out[n] = l.v_max;
         n + 1
     }
+}
+
+/// `(x, y, z)` in ascending order by three compare-exchanges, written as the selects of the
+/// `minsd` / `maxsd` instructions (no NaN here) so that they compile to those instead of
+/// branches: for values that are ordered in exact arithmetic and may not be after rounding.
+#[inline]
+pub(crate) fn sorted3(x: Real, y: Real, z: Real) -> [Real; 3] {
+    let order = |a: Real, b: Real| (if a < b { a } else { b }, if a > b { a } else { b });
+    let (x, y) = order(x, y);
+    let (y, z) = order(y, z);
+    let (x, y) = order(x, y);
+    [x, y, z]
 }
 
 /// The slope of one half's displacement on a smooth piece of `D(vp)`.

@@ -20,7 +20,7 @@
 //! [`PeakEval::max_residual`] bound `T` and `D − Δp` on an interval from each half's own shape,
 //! so that step 1 can pass over stretches without a root search.
 
-use super::step1::PositionProblem;
+use super::step1::{PositionProblem, sorted3};
 use crate::Real;
 use crate::otg::roots::curved_root;
 use crate::otg::transition::goes_up;
@@ -158,16 +158,12 @@ impl PeakHalf {
     /// there only.
     pub fn extreme_on(&self, lo: Real, hi: Real, side: Real) -> Real {
         let min = |x: Real, y: Real| if x < y { x } else { y };
-        let max = |x: Real, y: Real| if x > y { x } else { y };
-        // The boundaries, kept ascending under rounding by compare-exchanges.
-        let (b0, b1, b2) = (
+        // The boundaries (the half's three of `PositionProblem::breakpoints`), kept ascending.
+        let [b0, b1, b2] = sorted3(
             self.v0 - self.down.plateau_dv,
             self.v0 + self.direct,
             self.v0 + self.up.plateau_dv,
         );
-        let (b0, b1) = (min(b0, b1), max(b0, b1));
-        let (b1, b2) = (min(b1, b2), max(b1, b2));
-        let (b0, b1) = (min(b0, b1), max(b0, b1));
         // `side·N` on each piece, so that the search is always for a minimum of `side·D`.
         let free = |d: &Direction| {
             let n0 = 0.5 * (self.h - self.jm * d.s * self.v0);
