@@ -12,10 +12,10 @@
 //! monotone, and consecutive monotone pieces of one direction are merged (only the ends of the
 //! merged run are evaluated); any other piece on which those bounds show that `D − Δp` keeps the
 //! sign of its left end (mean value theorem), or on which the two halves' own extremes do
-//! ([`PeakEval::min_residual`], [`PeakEval::max_residual`]), holds no root and is passed over; the
-//! rest are split into monotone sub-intervals at the zeros of the slope, the roots of a polynomial
-//! of degree ≤ 3 (searched only where the two halves' slope numerators have opposite signs, the
-//! only place a zero can be). Each monotone interval holds at most one root, found by one bracketed
+//! ([`PeakEval::piece_residual`], from the halves' slope numerators on the piece), holds no root
+//! and is passed over; the rest are split into monotone sub-intervals at the zeros of the slope,
+//! the roots of a polynomial of degree ≤ 3 (searched only where the two halves' slope numerators
+//! have opposite signs, the only place a zero can be). Each monotone interval holds at most one root, found by one bracketed
 //! Halley iteration on the closed-form slope and curvature ([`PeakEval::root`]; no sampling, no
 //! local searches). `D`, `T` and the slope are evaluated by [`PeakEval`] (the halves' constants
 //! computed once per call), not by [`transition`]. The head / tail families are searched only where
@@ -906,8 +906,8 @@ fn peak_roots(
         at.1 = ga;
         // Nor one on which the halves' own extremes keep `D` on the side of `ga`.
         if piece_keeps_sign(ga, lower, upper, (hi - lo) / l.j_max)
-            || (ga > 0.0 && ev.min_residual(lo, hi) > 0.0)
-            || (ga < 0.0 && ev.max_residual(lo, hi) < 0.0)
+            || (ga > 0.0 && ev.piece_residual(lo, hi, (&h1, &h2), 1.0) > 0.0)
+            || (ga < 0.0 && ev.piece_residual(lo, hi, (&h1, &h2), -1.0) < 0.0)
         {
             at = (hi, Real::NAN, sign_of(ga));
             run_end = hi;
@@ -1273,6 +1273,68 @@ mod tests {
         n += 1;
         out[..n].sort_by(Real::total_cmp);
         n
+    }
+
+    #[test]
+    fn piece_residual_bounds_hold() {
+        // Inside one smooth piece of both halves (between consecutive breakpoints, the ends
+        // often a half's direction change, where `D` can have a cusp; or a random part of such
+        // a piece) the bounds from the pieces' slope numerators, and those of the general piece
+        // search (`extreme_on`), never pass `D − Δp` at 201 points (ends included), and the two
+        // agree (the same halves' extremes) within 1e-6 of the magnitudes.
+        let mut r = crate::math::SplitMix(67);
+        let mut pieces = 0;
+        for _ in 0..5000 {
+            let mut pb = PositionProblem::random(&mut r);
+            if r.uniform() < 0.25 {
+                pb.dp = pb.eval(pb.vf).0 + 1e-3 * pb.vf;
+            }
+            if r.uniform() < 0.25 {
+                pb.a0 = 0.0;
+            }
+            for pb in [pb, pb.negated()] {
+                let ev = PeakEval::new(&pb);
+                let mut pts = [0.0; 8];
+                let n = pb.breakpoints(&mut pts);
+                for k in 0..n - 1 {
+                    let (mut lo, mut hi) = (pts[k], pts[k + 1]);
+                    if hi <= lo {
+                        continue;
+                    }
+                    if r.uniform() < 0.5 {
+                        let (x, y) = (r.range([lo, hi]), r.range([lo, hi]));
+                        (lo, hi) = (x.min(y), x.max(y));
+                    }
+                    let (h1, h2) = pb.half_slopes(0.5 * (lo + hi));
+                    let below = ev.piece_residual(lo, hi, (&h1, &h2), 1.0);
+                    let above = ev.piece_residual(lo, hi, (&h1, &h2), -1.0);
+                    let (general_below, general_above) =
+                        (ev.min_residual(lo, hi), ev.max_residual(lo, hi));
+                    let (mut least, mut most) = (Real::INFINITY, Real::NEG_INFINITY);
+                    for i in 0..=200 {
+                        let g = ev.eval(lo + (hi - lo) * (i as Real) / 200.0).0;
+                        least = least.min(g);
+                        most = most.max(g);
+                    }
+                    let ctx = || format!("{pb:?} [{lo}, {hi}]");
+                    assert!(
+                        below <= least && above >= most,
+                        "{}: {below} {least} {most} {above}",
+                        ctx()
+                    );
+                    assert!(general_below <= least && general_above >= most, "{}", ctx());
+                    let scale = 1e-6 * (1.0 + pb.dp.abs() + least.abs() + most.abs());
+                    assert!(
+                        (below - general_below).abs() <= scale
+                            && (above - general_above).abs() <= scale,
+                        "{}: {below} {general_below} {above} {general_above}",
+                        ctx()
+                    );
+                    pieces += 1;
+                }
+            }
+        }
+        assert!(pieces > 20_000, "{pieces}");
     }
 
     #[test]

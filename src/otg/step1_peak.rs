@@ -16,11 +16,11 @@
 //!
 //! [`PeakEval::root`] is step 1's root finder on a monotone interval (bracketed Halley steps on
 //! this slope and its derivative, bisection otherwise); the hot path never calls `transition`
-//! for a peak profile. [`PeakEval::min_duration`], [`PeakEval::min_residual`] and
-//! [`PeakEval::max_residual`] bound `T` and `D − Δp` on an interval from each half's own shape,
-//! so that step 1 can pass over stretches without a root search.
+//! for a peak profile. [`PeakEval::min_duration`] and [`PeakEval::min_residual`] bound `T` and
+//! `D − Δp` on an interval from each half's own shape, [`PeakEval::piece_residual`] bounds
+//! `D − Δp` on one smooth piece, so that step 1 can pass over stretches without a root search.
 
-use super::step1::{PositionProblem, sorted3};
+use super::step1::{HalfSlope, PositionProblem, sorted3};
 use crate::Real;
 use crate::otg::roots::curved_root;
 use crate::otg::transition::goes_up;
@@ -209,6 +209,31 @@ impl PeakHalf {
         side * if found { least } else { Real::NEG_INFINITY }
     }
 
+    /// [`Self::extreme_on`] on `[lo, hi]` inside one smooth piece of this half, whose slope
+    /// numerator `n0 + n1·vp` ([`HalfSlope`](super::step1::HalfSlope)) the caller has: the
+    /// half is monotone on each side of the numerator's zero, so its minimum (`side = 1`) is
+    /// at that zero where the numerator turns from `−` to `+`, at an end where it keeps one
+    /// sign, and at the lower of both ends where it turns from `+` to `−`. One evaluation
+    /// (two in the last case), without the piece search of `extreme_on`.
+    #[inline]
+    fn extreme_on_piece(&self, lo: Real, hi: Real, (n0, n1): (Real, Real), side: Real) -> Real {
+        let (na, nb) = (side * (n0 + n1 * lo), side * (n0 + n1 * hi));
+        let d = |x: Real| side * self.at(x).displacement;
+        let least = if na >= 0.0 && nb >= 0.0 {
+            d(lo)
+        } else if na <= 0.0 && nb <= 0.0 {
+            d(hi)
+        } else if na < 0.0 && nb > 0.0 {
+            d((-n0 / n1).clamp(lo, hi))
+        } else if na > 0.0 && nb < 0.0 {
+            d(lo).min(d(hi))
+        } else {
+            // NaN: nothing shown.
+            Real::NEG_INFINITY
+        };
+        side * least
+    }
+
     /// Displacement, duration, slope and curvature at peak velocity `vp` (the case split of
     /// `transition`: direction, then plateau when `a0²/2 + J·s·(vp − v0) > lim²`).
     #[inline(always)]
@@ -330,23 +355,63 @@ impl PeakEval {
     /// no root there; `−∞` where it shows nothing): the sum of the two halves' minima there
     /// ([`PeakHalf::extreme_on`]).
     pub fn min_residual(&self, lo: Real, hi: Real) -> Real {
-        let (m1, m2) = (
+        self.residual_bound(
             self.h1.extreme_on(lo, hi, 1.0),
             self.h2.extreme_on(lo, hi, 1.0),
-        );
-        let margin = 1e-12 * (m1.abs() + m2.abs() + self.dp.abs());
-        m1 + m2 - self.dp - margin
+            1.0,
+            lo,
+            hi,
+        )
+    }
+
+    /// [`Self::min_residual`] (`side = 1`) or [`Self::max_residual`] (`side = −1`) on
+    /// `[lo, hi]` inside one smooth piece of both halves, whose slopes `(s1, s2)` the caller
+    /// has (as `peak_roots` for each of its pieces): each half's extreme from its slope
+    /// numerator alone ([`PeakHalf::extreme_on_piece`]).
+    pub fn piece_residual(
+        &self,
+        lo: Real,
+        hi: Real,
+        s: (&HalfSlope, &HalfSlope),
+        side: Real,
+    ) -> Real {
+        self.residual_bound(
+            self.h1.extreme_on_piece(lo, hi, (s.0.n0, s.0.n1), side),
+            self.h2.extreme_on_piece(lo, hi, (s.1.n0, s.1.n1), side),
+            side,
+            lo,
+            hi,
+        )
+    }
+
+    /// `m1 + m2 − Δp` on `[lo, hi]` less (`side = 1`, a lower bound) or plus (`side = −1`) a
+    /// rounding margin, from the halves' extremes `m1`, `m2` there. The margin is `1e-12` of
+    /// the magnitudes plus what a half's direction change does: with `a0 = 0` the half's
+    /// displacement grows like `2·|v|·√(|vp − v0|/J)` away from `v0` (`D` has a cusp there), so a
+    /// breakpoint rounded by `δ` (an end of the interval, or its place among the half's pieces)
+    /// moves the extreme by up to `2·|v|·√(δ/J)`; `δ = 8ε·M` and `|v| ≤ M = max(|lo|, |hi|)`,
+    /// for each half (wide-like case of `piece_residual_bounds_hold`: 5.2e-9 where the
+    /// magnitudes' share alone was 4e-12).
+    #[inline]
+    fn residual_bound(&self, m1: Real, m2: Real, side: Real, lo: Real, hi: Real) -> Real {
+        let big = lo.abs().max(hi.abs());
+        let cusp = 4.0 * big * (8.0 * Real::EPSILON * big * self.h1.inv_j).sqrt();
+        let margin = 1e-12 * (m1.abs() + m2.abs() + self.dp.abs()) + cusp;
+        m1 + m2 - self.dp - side * margin
     }
 
     /// An upper bound of `D − Δp` on `[lo, hi]`, plus a rounding margin (negative: no root
-    /// there; `+∞` where it shows nothing): the sum of the two halves' maxima there.
+    /// there; `+∞` where it shows nothing): the sum of the two halves' maxima there. (Step 1
+    /// bounds single pieces only from above, with [`Self::piece_residual`].)
+    #[cfg(test)]
     pub fn max_residual(&self, lo: Real, hi: Real) -> Real {
-        let (m1, m2) = (
+        self.residual_bound(
             self.h1.extreme_on(lo, hi, -1.0),
             self.h2.extreme_on(lo, hi, -1.0),
-        );
-        let margin = 1e-12 * (m1.abs() + m2.abs() + self.dp.abs());
-        m1 + m2 - self.dp + margin
+            -1.0,
+            lo,
+            hi,
+        )
     }
 
     /// `(D(vp) − Δp, T(vp))`.
