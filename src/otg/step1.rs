@@ -15,19 +15,21 @@
 //! ([`PeakEval::piece_residual`], from the halves' slope numerators on the piece), holds no root
 //! and is passed over; the rest are split into monotone sub-intervals at the zeros of the slope,
 //! the roots of a polynomial of degree ≤ 3 (searched only where the two halves' slope numerators
-//! have opposite signs, the only place a zero can be). Each monotone interval holds at most one root, found by one bracketed
-//! Halley iteration on the closed-form slope and curvature ([`PeakEval::root`]; no sampling, no
-//! local searches). `D`, `T` and the slope are evaluated by [`PeakEval`] (the halves' constants
-//! computed once per call), not by [`transition`]. The head / tail families are searched only where
-//! they can add a candidate (skipped in closed form otherwise, see `turns_add_nothing`). The
-//! shortest candidate is time-optimal; the others are the ends of the DOF's feasible duration
-//! ranges, from which `blocked.rs` decides the blocked intervals gap by gap. A target at rest
-//! (`vf = af = 0`) has no blocked interval (any longer duration: arrive, then wait), so there only
-//! the optimum is searched: the extreme root of `D(vp) = Δp` on the side of the target from the
-//! quickest stop, the scan stopping at it ([`rest_peak`]). With [`PositionProblem::optimum_only`]
-//! the shortest peak profile is the lowest or the highest candidate, so only those two are searched
-//! ([`extreme_roots`]). The calculator calls [`step1_into`], which writes the result into its
-//! per-DOF slot in place (no copy of the candidate array on return).
+//! have opposite signs, the only place a zero can be). Each monotone interval holds at most one
+//! root, found by one bracketed Halley iteration on the closed-form slope and curvature
+//! ([`PeakEval::root`]; no sampling, no local searches). `D`, `T` and the slope are evaluated by
+//! [`PeakEval`] (the halves' constants computed once per call), not by [`transition`]. The head /
+//! tail families are searched only where they can add a candidate (skipped in closed form
+//! otherwise, see `turns_add_nothing`). The shortest candidate is time-optimal; the others are the
+//! ends of the DOF's feasible duration ranges, from which `blocked.rs` decides the blocked
+//! intervals gap by gap. A target at rest (`vf = af = 0`) has no blocked interval (any longer
+//! duration: arrive, then wait), so there only the optimum is searched: the extreme root of
+//! `D(vp) = Δp` on the side of the target from the quickest stop, the scan stopping at it
+//! ([`rest_peak`]).
+//! With [`PositionProblem::optimum_only`] the shortest peak profile is the lowest or the highest
+//! candidate, so only those two are searched ([`extreme_roots`]). The calculator calls
+//! [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the candidate
+//! array on return).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};

@@ -210,7 +210,7 @@ impl PeakHalf {
     }
 
     /// [`Self::extreme_on`] on `[lo, hi]` inside one smooth piece of this half, whose slope
-    /// numerator `n0 + n1·vp` ([`HalfSlope`](super::step1::HalfSlope)) the caller has: the
+    /// numerator `n0 + n1·vp` ([`HalfSlope`]) the caller has: the
     /// half is monotone on each side of the numerator's zero, so its minimum (`side = 1`) is
     /// at that zero where the numerator turns from `−` to `+`, at an end where it keeps one
     /// sign, and at the lower of both ends where it turns from `+` to `−`. One evaluation
