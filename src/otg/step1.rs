@@ -25,11 +25,10 @@
 //! intervals gap by gap. A target at rest (`vf = af = 0`) has no blocked interval (any longer
 //! duration: arrive, then wait), so there only the optimum is searched: the extreme root of
 //! `D(vp) = Δp` on the side of the target from the quickest stop, the scan stopping at it
-//! ([`rest_peak`]).
-//! With [`PositionProblem::optimum_only`] the shortest peak profile is the lowest or the highest
-//! candidate, so only those two are searched ([`extreme_roots`]). The calculator calls
-//! [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the candidate
-//! array on return).
+//! ([`rest_peak`]). With [`PositionProblem::optimum_only`] the shortest peak profile is the lowest
+//! or the highest candidate, so only those two are searched ([`extreme_roots`]). The calculator
+//! calls [`step1_into`], which writes the result into its per-DOF slot in place (no copy of the
+//! candidate array on return).
 
 use super::input::Limits;
 use super::profile::{Profile, integrate};
@@ -906,10 +905,11 @@ fn peak_roots(
         let (lower, upper) = scaled_slope_bounds(&h1, &h2, lo, hi);
         let ga = if at.1.is_nan() { g(lo) } else { at.1 };
         at.1 = ga;
-        // Nor one on which the halves' own extremes keep `D` on the side of `ga`.
+        // Nor one on which the halves' own extremes keep `D` on the side of `ga` (the lower
+        // bound above zero for a positive `ga`, the upper one below it for a negative).
+        let side = sign_of(ga);
         if piece_keeps_sign(ga, lower, upper, (hi - lo) / l.j_max)
-            || (ga > 0.0 && ev.piece_residual(lo, hi, (&h1, &h2), 1.0) > 0.0)
-            || (ga < 0.0 && ev.piece_residual(lo, hi, (&h1, &h2), -1.0) < 0.0)
+            || (side != 0.0 && side * ev.piece_residual(lo, hi, (&h1, &h2), side) > 0.0)
         {
             at = (hi, Real::NAN, sign_of(ga));
             run_end = hi;

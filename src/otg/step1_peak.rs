@@ -210,11 +210,11 @@ impl PeakHalf {
     }
 
     /// [`Self::extreme_on`] on `[lo, hi]` inside one smooth piece of this half, whose slope
-    /// numerator `n0 + n1·vp` ([`HalfSlope`]) the caller has: the
-    /// half is monotone on each side of the numerator's zero, so its minimum (`side = 1`) is
-    /// at that zero where the numerator turns from `−` to `+`, at an end where it keeps one
-    /// sign, and at the lower of both ends where it turns from `+` to `−`. One evaluation
-    /// (two in the last case), without the piece search of `extreme_on`.
+    /// numerator `n0 + n1·vp` ([`HalfSlope`]) the caller has: the half is monotone on each side
+    /// of the numerator's zero, so its minimum (`side = 1`) is at that zero where the numerator
+    /// turns from `−` to `+`, at an end where it keeps one sign, and at the lower of both ends
+    /// where it turns from `+` to `−`. One evaluation (two in the last case), without the piece
+    /// search of `extreme_on`.
     #[inline]
     fn extreme_on_piece(&self, lo: Real, hi: Real, (n0, n1): (Real, Real), side: Real) -> Real {
         let (na, nb) = (side * (n0 + n1 * lo), side * (n0 + n1 * hi));
@@ -390,7 +390,7 @@ impl PeakEval {
     /// displacement grows like `2·|v|·√(|vp − v0|/J)` away from `v0` (`D` has a cusp there), so a
     /// breakpoint rounded by `δ` (an end of the interval, or its place among the half's pieces)
     /// moves the extreme by up to `2·|v|·√(δ/J)`; `δ = 8ε·M` and `|v| ≤ M = max(|lo|, |hi|)`,
-    /// for each half (wide-like case of `piece_residual_bounds_hold`: 5.2e-9 where the
+    /// for each half (a random problem of `piece_residual_bounds_hold`: 5.2e-9 where the
     /// magnitudes' share alone was 4e-12).
     #[inline]
     fn residual_bound(&self, m1: Real, m2: Real, side: Real, lo: Real, hi: Real) -> Real {
@@ -401,8 +401,9 @@ impl PeakEval {
     }
 
     /// An upper bound of `D − Δp` on `[lo, hi]`, plus a rounding margin (negative: no root
-    /// there; `+∞` where it shows nothing): the sum of the two halves' maxima there. (Step 1
-    /// bounds single pieces only from above, with [`Self::piece_residual`].)
+    /// there; `+∞` where it shows nothing): the sum of the two halves' maxima there. Only the
+    /// tests use it: step 1 bounds `D − Δp` from above on single pieces alone, with
+    /// [`Self::piece_residual`].
     #[cfg(test)]
     pub fn max_residual(&self, lo: Real, hi: Real) -> Real {
         self.residual_bound(
