@@ -73,7 +73,11 @@
 //! of `1e-9`, far above the rounding of either duration; the tolerance counted twice), or
 //! which cannot reach `Δp` at all, holds no candidate that could be the optimum, and the best
 //! duration is the same without it (tested by `optimum_only_gives_the_same_best_duration`; up to
-//! the rounding of the peak family's own optimum-only search, `step1::extreme_roots`).
+//! the rounding of the peak family's own optimum-only search, `step1::extreme_roots`). Nor
+//! does a family whose turning profiles of a duration below the best all end beyond `Δp`
+//! (`TurnEnvelope`: the same sign facts with the jerk and acceleration limits bound the
+//! velocity from above and below over time, and those bounds integrate in closed form);
+//! most families that reach the search hold no root at all.
 //!
 //! ## How often each path runs
 //! Counted by `closed_form_run_ends_mostly_need_no_head_profile` on 20 000 problems of each
@@ -88,7 +92,8 @@
 //! duplicates; 10 145 Newton runs. `turns_add_nothing` skips both families in 7 709 of
 //! 19 938 calls (random) and 9 590 of 12 889 (wide). With `optimum_only` the duration bound
 //! skips 19 120 of 48 628 families (random), 4 797 of 9 773 (wide) and 99 of 120
-//! (near-degenerate) (`optimum_only_gives_the_same_best_duration`, 40 000 problems each).
+//! (near-degenerate), and the velocity envelopes 19 889 (random) and 4 166 (wide) of the rest
+//! (`optimum_only_gives_the_same_best_duration`, 40 000 problems each).
 
 use super::profile::integrate;
 #[cfg(test)]
@@ -255,14 +260,18 @@ pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut St
         if !pb.optimum_only {
             return false;
         }
-        let far = full.is_some_and(|f| (f.displacement - pb.dp).abs() >= 1.5 * pb.p_tol);
-        let skip = far && turn_bound(pb, sg, tail) >= s.shortest() * (1.0 + 1e-9);
+        let far = full.filter(|f| (f.displacement - pb.dp).abs() >= 1.5 * pb.p_tol);
+        let t_hi = s.shortest() * (1.0 + 1e-9);
+        let skip = far.is_some() && turn_bound(pb, sg, tail) >= t_hi;
+        // Else the velocity envelopes of its turning profiles (`Δp` beyond them).
+        let missed = !skip && far.is_some_and(|f| turn_range_misses(pb, sg, tail, f, t_hi));
         #[cfg(test)]
         tests::count(|w| {
             w.bound_tests += 1;
             w.bound_skips += usize::from(skip);
+            w.envelope_skips += usize::from(missed);
         });
-        skip
+        skip || missed
     };
     if let Some(sg) = turn_sign(pb)
         && !cannot_win(s, sg, false)
@@ -274,6 +283,43 @@ pub(super) fn turn_families(pb: &PositionProblem, s: &mut Step1, add: fn(&mut St
         && !cannot_win(s, sg, true)
     {
         turn_candidates(&rev, true, None, &mut |c| add(s, c));
+    }
+}
+
+/// Whether no turning profile of the head family of sign `sg` of `pb` (with `tail`, of the
+/// tail family: the head family of the reversed problem) that lasts at most `t_hi` ends within
+/// twice the tolerance of `Δp`, shown by its [`TurnEnvelope`] (`full`: the whole problem's
+/// time-optimal transition, whose duration bounds every profile's from below). Only the side
+/// of `Δp` from `full`'s displacement is tested (`full` is the family's profile at `a1 = a0`
+/// when it turns, and then `Δp` cannot lie beyond the family on the other side).
+#[inline]
+fn turn_range_misses(
+    pb: &PositionProblem,
+    sg: Real,
+    tail: bool,
+    full: Transition,
+    t_hi: Real,
+) -> bool {
+    let l = &pb.lim;
+    // The far limit `M` of the family's mirrored terms: for the tail family that of the
+    // reversed problem (limits `−a_min`, `−a_max`), as in [`Mirrored::new`].
+    let (upper, lower) = if tail {
+        (-l.a_min, -l.a_max)
+    } else {
+        (l.a_max, l.a_min)
+    };
+    let m = if sg > 0.0 { -lower } else { upper };
+    let (v0, a0, vf, af) = if tail {
+        (sg * pb.vf, -sg * pb.af, sg * pb.v0, -sg * pb.a0)
+    } else {
+        (sg * pb.v0, sg * pb.a0, sg * pb.vf, sg * pb.af)
+    };
+    let env = TurnEnvelope::new(v0, a0, vf, af, l.j_max, m);
+    let (d, tol) = (sg * pb.dp, 2.0 * pb.p_tol);
+    if d > sg * full.displacement {
+        d > env.upper(t_hi) + tol
+    } else {
+        d < env.lower(full.duration, t_hi) - tol
     }
 }
 
@@ -311,6 +357,168 @@ fn turn_bound(pb: &PositionProblem, sg: Real, tail: bool) -> Real {
         }
     } else {
         0.0
+    }
+}
+
+/// The velocity envelopes of the turning profiles of one head family, in its mirrored terms
+/// (start `(V0, A0 < 0)`, target `(Vf, Af)`, jerk `J`, far limit `M`): bounds of the
+/// displacement of every turning profile of a duration in a given range.
+///
+/// The acceleration of a turning profile stays `≤ 0` until `ρ = max(Af, 0)/J` before the end
+/// (module doc, "Only the optimum wanted"), where it is `Ae = min(Af, 0)` and the velocity is
+/// `vz = Vf − max(Af, 0)²/(2J)` (the last segment rises at `J` through zero), and the last
+/// `ρ` moves exactly `vz·ρ + J·ρ³/6`. Before that, on `[0, T − ρ]`, the velocity falls, and
+/// the jerk and acceleration limits bound it:
+/// - from above by `S(t)` (the acceleration is at most `min(A0 + J·t, 0)`: `V0 + A0·t +
+///   J·t²/2` up to `τ0 = −A0/J`, then `Vc = V0 − A0²/(2J)`) and by `E(T − ρ − t)` (back from
+///   `T − ρ` it is at least `max(Ae − J·r, −M)`: `E(r) = vz − Ae·r + J·r²/2` up to
+///   `r = (M + Ae)/J`, then rising at `M`). The integral of the positive part of `min(S, E)`
+///   does not fall as `T` grows (`E` rises with `r`) and is at most that of `S` up to any
+///   split point and of `E` after it (split where `E` reaches `Vc`);
+/// - from below by `max(Sl(t), vz)` (the acceleration is at least `max(A0 − J·t, −M)`:
+///   `Sl(t) = V0 + A0·t − J·t²/2` until the limit, then falling at `M`; `vz` because the
+///   velocity falls to it), whose integral (split exactly where `Sl` reaches `vz`) grows with
+///   `T` at the rate `max(Sl, vz)` at `T − ρ`: it does not fall when `vz ≥ 0`, and is concave
+///   otherwise (its least value on a range of durations is at an end).
+///
+/// `turn_envelopes_bound_the_displacement` checks both bounds on sampled turning profiles.
+#[derive(Clone, Copy, Debug)]
+struct TurnEnvelope {
+    v0: Real,
+    a0: Real,
+    vf: Real,
+    j: Real,
+    m: Real,
+    inv_j: Real,
+    /// `ρ`, `Ae`, `vz` and the displacement of the last `ρ`.
+    rho: Real,
+    ae: Real,
+    vz: Real,
+    last: Real,
+}
+
+/// `∫₀ᵗ` of a velocity that starts at `v` with acceleration `a` and jerk `jk`.
+#[inline]
+fn cubic_integral(t: Real, v: Real, a: Real, jk: Real) -> Real {
+    t * (v + t * (0.5 * a + jk * t * (1.0 / 6.0)))
+}
+
+impl TurnEnvelope {
+    /// The head family of the mirrored start `(v0, a0 < 0)`, target `(vf, af)`, jerk `j` and
+    /// far limit `m`.
+    #[inline]
+    fn new(v0: Real, a0: Real, vf: Real, af: Real, j: Real, m: Real) -> Self {
+        let inv_j = 1.0 / j;
+        let rise = af.max(0.0);
+        let rho = rise * inv_j;
+        let vz = vf - 0.5 * rise * rho;
+        Self {
+            v0,
+            a0,
+            vf,
+            j,
+            m,
+            inv_j,
+            rho,
+            ae: af.min(0.0),
+            vz,
+            last: rho * (vz + j * rho * rho * (1.0 / 6.0)),
+        }
+    }
+
+    /// A bound of the rounding of either bound at duration `t`: every term is at most
+    /// `T·(|V0| + |Vf| + (|A0| + M)·T)`.
+    #[inline]
+    fn margin(&self, t: Real) -> Real {
+        1e-12 * t * (self.v0.abs() + self.vf.abs() + (self.a0.abs() + self.m) * t)
+    }
+
+    /// A lower bound of the displacement of every turning profile of a duration in
+    /// `[t_lo, t_hi]` (`t_lo`: the whole problem's time-optimal transition, a lower bound of
+    /// every profile's; `−∞` where not shown).
+    fn lower(&self, t_lo: Real, t_hi: Real) -> Real {
+        let (v0, a0, j, m, vz) = (self.v0, self.a0, self.j, self.m, self.vz);
+        // `Sl` is quadratic up to `tm`, where the acceleration reaches `−M`, then linear.
+        let tm = (m + a0).max(0.0) * self.inv_j;
+        let sl_tm = v0 + tm * (a0 - 0.5 * j * tm);
+        let cross = if sl_tm <= vz {
+            (a0 + (a0 * a0 + 2.0 * j * (v0 - vz)).max(0.0).sqrt()) * self.inv_j
+        } else {
+            tm + (sl_tm - vz) / m
+        };
+        let at = |t: Real| {
+            let len = (t - self.rho).max(0.0);
+            let tc = cross.clamp(0.0, len);
+            let head = if tc <= tm {
+                cubic_integral(tc, v0, a0, -j)
+            } else {
+                cubic_integral(tm, v0, a0, -j) + (tc - tm) * (sl_tm - 0.5 * m * (tc - tm))
+            };
+            head + vz * (len - tc) + self.last - self.margin(t)
+        };
+        // Every turning profile lasts at least its last segment.
+        let t_lo = t_lo.max(self.rho);
+        if vz >= 0.0 {
+            at(t_lo)
+        } else if t_hi.is_finite() {
+            at(t_lo).min(at(t_hi.max(t_lo)))
+        } else {
+            Real::NEG_INFINITY
+        }
+    }
+
+    /// An upper bound of the displacement of every turning profile of a duration at most
+    /// `t_hi` (`+∞` where not shown).
+    fn upper(&self, t_hi: Real) -> Real {
+        if !t_hi.is_finite() {
+            return Real::INFINITY;
+        }
+        let (v0, a0, j, m, vz, ae) = (self.v0, self.a0, self.j, self.m, self.vz, self.ae);
+        let inv_j = self.inv_j;
+        let tau0 = -a0 * inv_j;
+        let vc = v0 + 0.5 * a0 * tau0;
+        let rm = (m + ae).max(0.0) * inv_j;
+        let e_rm = vz + rm * (0.5 * j * rm - ae);
+        let len = (t_hi - self.rho).max(0.0);
+        // Where `S` falls below zero (only before `τ0`) and, back from `T − ρ`, `E` rises
+        // above it: the positive part lies between.
+        let s_zero = if vc >= 0.0 {
+            len
+        } else if v0 <= 0.0 {
+            0.0
+        } else {
+            (-a0 - (a0 * a0 - 2.0 * j * v0).max(0.0).sqrt()) * inv_j
+        };
+        let e_zero = if vz >= 0.0 {
+            0.0
+        } else if e_rm >= 0.0 {
+            (ae + (ae * ae - 2.0 * j * vz).max(0.0).sqrt()) * inv_j
+        } else {
+            rm - e_rm / m
+        };
+        let positive = s_zero.min(len - e_zero).max(0.0);
+        // The split: where `E` reaches `Vc` (nowhere above `vz`: all `S`).
+        let r_split = if vc <= vz {
+            0.0
+        } else if e_rm >= vc {
+            (ae + (ae * ae + 2.0 * j * (vc - vz)).max(0.0).sqrt()) * inv_j
+        } else {
+            rm + (vc - e_rm) / m
+        };
+        let ts = (len - r_split).clamp(0.0, positive);
+        let start = if ts <= tau0 {
+            cubic_integral(ts, v0, a0, j)
+        } else {
+            cubic_integral(tau0, v0, a0, j) + vc * (ts - tau0)
+        };
+        let int_e = |r: Real| {
+            if r <= rm {
+                cubic_integral(r, vz, -ae, j)
+            } else {
+                cubic_integral(rm, vz, -ae, j) + (r - rm) * (e_rm + 0.5 * m * (r - rm))
+            }
+        };
+        start + int_e(len - ts) - int_e(len - positive) + self.last + self.margin(t_hi)
     }
 }
 
@@ -916,6 +1124,8 @@ mod tests {
         pub bound_tests: usize,
         /// Families the duration bound skipped.
         pub bound_skips: usize,
+        /// Families the velocity envelopes skipped (`turn_range_misses`).
+        pub envelope_skips: usize,
     }
 
     thread_local! {
@@ -1518,6 +1728,7 @@ mod tests {
         let mut r = crate::math::SplitMix(79);
         for kind in ["random", "wide", "near_degenerate"] {
             let (mut solved, mut tests, mut skips, mut identical) = (0, 0, 0, 0);
+            let mut envelope_skips = 0;
             for i in 0..cases {
                 let mut pb = problem_of_kind(kind, i, &mut r);
                 let all = step1(&pb);
@@ -1526,6 +1737,7 @@ mod tests {
                 let only = step1(&pb);
                 let w = WORK.with(|c| c.get());
                 (tests, skips) = (tests + w.bound_tests, skips + w.bound_skips);
+                envelope_skips += w.envelope_skips;
                 match (all, only) {
                     (Some(a), Some(b)) => {
                         solved += 1;
@@ -1540,7 +1752,10 @@ mod tests {
                     (a, b) => assert!(a.is_none() && b.is_none(), "{pb:?}"),
                 }
             }
-            eprintln!("{kind}: {solved} solved; the bound skipped {skips} of {tests} families");
+            eprintln!(
+                "{kind}: {solved} solved; the bound skipped {skips} of {tests} families, the \
+                 envelopes {envelope_skips}"
+            );
             assert!(solved * 10 >= cases * 9, "{kind}: {solved}");
             assert!(
                 identical * 100 >= solved * 99,
@@ -1551,7 +1766,64 @@ mod tests {
                     skips * 4 >= tests && tests > cases / 10,
                     "{kind}: {skips} {tests}"
                 );
+                // The envelopes skip a good share of what the duration bound leaves.
+                assert!(
+                    envelope_skips * 5 >= tests - skips,
+                    "{kind}: {envelope_skips} of {}",
+                    tests - skips
+                );
             }
         }
+    }
+
+    #[test]
+    fn turn_envelopes_bound_the_displacement() {
+        // Every turning profile of either family (sampled on its range `[A0, 0]`, mirrored)
+        // lasts at least the whole problem's time-optimal transition, and its displacement
+        // lies within the envelopes for every duration range that holds its own: `lower` from
+        // `t_full` to any longer end, `upper` at any longer end (which tests the growth and
+        // concavity arguments, not only the pointwise bounds). A profile counts as turning
+        // when its inner transition first lowers the (mirrored) acceleration.
+        let mut r = crate::math::SplitMix(83);
+        let (mut checked, mut near) = (0usize, 0usize);
+        for i in 0..12_000 {
+            let kind = if i % 2 == 0 { "random" } else { "wide" };
+            let pb = problem_of_kind(kind, i, &mut r);
+            let l = pb.lim;
+            let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
+            for q in [pb, pb.reversed()] {
+                let Some(sg) = turn_sign(&q) else { continue };
+                let m = if sg > 0.0 { -q.lim.a_min } else { q.lim.a_max };
+                let env = TurnEnvelope::new(sg * q.v0, sg * q.a0, sg * q.vf, sg * q.af, l.j_max, m);
+                for k in 0..=40 {
+                    let x = sg * q.a0 * (1.0 - k as Real / 40.0);
+                    let (d, t, _, tr) = q.head(sg, sg * x, 0.0);
+                    let first = (0..3).find(|&i| tr.t[i] > 0.0);
+                    if !first.is_some_and(|i| sg * tr.j[i] < 0.0) {
+                        continue;
+                    }
+                    let (dm, scale) = (sg * d, 1e-9 * (1.0 + d.abs() + t));
+                    assert!(
+                        t >= full.duration - scale,
+                        "{q:?} at {x}: {t} < {}",
+                        full.duration
+                    );
+                    for stretch in [1.0, 1.0 + 1e-3, 1.3, 3.0] {
+                        let t_hi = t * stretch;
+                        let (lo, hi) = (env.lower(full.duration, t_hi), env.upper(t_hi));
+                        assert!(
+                            lo <= dm + scale && dm <= hi + scale,
+                            "{q:?} at {x} (T = {t}, up to {t_hi}): {lo} <= {dm} <= {hi}"
+                        );
+                        near += usize::from(
+                            stretch == 1.0 && (hi - dm).min(dm - lo) < 1e-3 * (1.0 + dm.abs()),
+                        );
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        eprintln!("turn envelopes: {checked} turning profiles, {near} within 0.1 % of a bound");
+        assert!(checked > 50_000 && near > 100, "{checked} {near}");
     }
 }
