@@ -776,7 +776,7 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: Option<(PeakEval, Real)>) {
         if pb.optimum_only {
             extreme_roots(pb, &ev, s, g_lo, g_hi);
         } else {
-            peak_roots(pb, &ev, s, g_lo, (l.v_max, g_hi), false);
+            peak_roots(pb, &ev, s, g_lo, (l.v_max, g_hi), false, Real::INFINITY);
         }
     }
 
@@ -793,7 +793,9 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: Option<(PeakEval, Real)>) {
 /// The roots of `D(vp) = Δp` on `[v_min, x_end]` (`x_end ≤ v_max`) into `s` (`g_lo`, `g_end`:
 /// `D − Δp` at the ends), in ascending order. With `first_only` it stops after the first one
 /// added and returns the right end of the monotone interval that held it, with `D − Δp` there
-/// (no other root lies between the two).
+/// (no other root lies between the two). With `first_only` and a finite `t_cap` it also stops,
+/// adding nothing, at the first monotone interval with a sign change whose lower bound of `T`
+/// ([`PeakEval::min_duration`]) is at least `t_cap`: its root cannot be shorter than that.
 fn peak_roots(
     pb: &PositionProblem,
     ev: &PeakEval,
@@ -801,6 +803,7 @@ fn peak_roots(
     g_lo: Real,
     (x_end, g_hi): (Real, Real),
     first_only: bool,
+    t_cap: Real,
 ) -> Option<(Real, Real)> {
     let l = pb.lim;
     let mut pts = [0.0; 8];
@@ -840,6 +843,7 @@ fn peak_roots(
             duration: t,
         });
     };
+    let capped = core::cell::Cell::new(false);
     // The left end of the next interval: `(x, D − Δp or NaN when not evaluated, its sign)`.
     let mut at = (pts[0], g_lo, sign_of(g_lo));
     // One monotone interval [at.0, xb] of direction `dir` (0: unknown): adds its root and moves
@@ -858,6 +862,12 @@ fn peak_roots(
             if ga == 0.0 {
                 root(s, xa);
             } else if (ga < 0.0) != (gb < 0.0) {
+                // Its root would last at least `t_cap`: not searched (`first_only` stops).
+                if t_cap < Real::INFINITY && ev.min_duration(xa, xb) >= t_cap {
+                    capped.set(true);
+                    *at = (xb, gb, sign_of(gb));
+                    return;
+                }
                 let (x, t) = ev.root(xa, xb, ga, gb);
                 last.set((x, t));
                 root(s, x);
@@ -866,7 +876,7 @@ fn peak_roots(
         *at = (xb, gb, sign_of(gb));
     };
     let base = s.count;
-    let done = |s: &Step1| first_only && s.count > base;
+    let done = |s: &Step1| first_only && (s.count > base || capped.get());
     if at.1 == 0.0 {
         root(s, at.0);
         if done(s) {
@@ -944,13 +954,16 @@ fn peak_roots(
 /// roots in between (dips of `D` near breakpoints, as in tracking states) are not searched,
 /// nor the highest where a lower bound of `T` above that interval is not below the best
 /// candidate ([`PeakEval::min_duration`]) or `D` is shown to stay above `Δp` there
-/// ([`PeakEval::min_residual`]).
+/// ([`PeakEval::min_residual`]); nor is the highest root itself once the same duration bound
+/// on its own monotone interval is not below the best (the scan's `t_cap`: in the unsynchronized
+/// 6-DOF tracking family the highest root is found in three of four searches, and is the
+/// shorter in one of four of those).
 fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real, g_hi: Real) {
     let l = pb.lim;
     let floor = if g_lo > 0.0 {
         (l.v_min, g_lo)
     } else {
-        match peak_roots(pb, ev, s, g_lo, (l.v_max, g_hi), true) {
+        match peak_roots(pb, ev, s, g_lo, (l.v_max, g_hi), true, Real::INFINITY) {
             Some(end) => end,
             // No root at all: nothing above either.
             None => return,
@@ -968,6 +981,9 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
     }
     // The candidates in the negated problem's terms while its scan adds, so that the duplicate
     // test of `Step1::add` compares values of one problem (its root at `−x` is this one's `x`).
+    // The scan stops without a root where the duration bound of the highest root's monotone
+    // interval is not below the best so far.
+    let best = s.shortest();
     negate_vp(s);
     peak_roots(
         &pb.negated(),
@@ -976,6 +992,7 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
         -g_hi,
         (-floor.0, -floor.1),
         true,
+        best,
     );
     negate_vp(s);
 }
@@ -1022,7 +1039,7 @@ fn rest_peak(pb: &PositionProblem, ev: &PeakEval, g0: Real, s: &mut Step1) {
         s.add(cruise(l.v_min, g_lo, t_lo));
     } else {
         let g_hi = ev.eval(l.v_max).0;
-        peak_roots(&q, &ev, s, g_lo, (l.v_max, g_hi), true);
+        peak_roots(&q, &ev, s, g_lo, (l.v_max, g_hi), true, Real::INFINITY);
     }
     // `s` held nothing before (the near-degenerate candidate returns first).
     if mirrored {
