@@ -156,7 +156,15 @@ pub(crate) fn step2_with(
         }
     }
     let xs = &mut xs[..n];
-    xs.sort_unstable_by(|a, b| a.total_cmp(b));
+    // Insertion sort (the breakpoints and their samples are in order already, only the step-1
+    // candidates move), in the order of `total_cmp` as before.
+    for i in 1..n {
+        let mut k = i;
+        while k > 0 && xs[k - 1].total_cmp(&xs[k]) == core::cmp::Ordering::Greater {
+            xs.swap(k - 1, k);
+            k -= 1;
+        }
+    }
 
     let target = if best_c.family == Family::Peak {
         best_c.vp
@@ -424,31 +432,66 @@ fn alternating_step2(
 }
 
 /// The smallest plateau time `tp ∈ [0, top]` for which the head profile of `q` (sign `s`,
-/// turning acceleration `a1`) lasts `t`, in closed form; `None` if no root verifies.
+/// turning acceleration `a1`) lasts `t`, in closed form, with that profile's displacement;
+/// `None` if no root verifies.
 ///
 /// With the plateau, the transition starts at `v1 + a1·tp`, so its `sq = (b0² + bt²)/2 + J·Δv`
 /// (see [`transition`](super::transition::transition)) is linear in `tp`, `sq = sq0 + m·tp`.
 /// Per direction `s2` of the transition its duration is `|b0 − bt|/J` (no peak),
 /// `(2·√sq − b0 − bt)/J` (peak below the limit) or `(2·lim − b0 − bt)/J + (sq − lim²)/(J·lim)`
 /// (plateau at the limit), so `tau + tp + duration = t` is linear in `tp`, or quadratic after
-/// squaring `2·√sq = J·(t − tau − tp) + b0 + bt`. Every root is verified on the real profile
-/// (one transition each): at most 8 evaluations instead of a Brent of up to 100.
-fn plateau_time(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) -> Option<Real> {
+/// squaring `2·√sq = J·(t − tau − tp) + b0 + bt`. The roots in `[0, top]` are verified on
+/// the real profile (one transition each) in ascending order, up to the first that verifies:
+/// at most 8 evaluations instead of a Brent of up to 100 (the same result as verifying all of
+/// them and taking the smallest, `plateau_time_takes_the_smallest_verified_root`).
+fn plateau_time(
+    q: &PositionProblem,
+    s: Real,
+    a1: Real,
+    t: Real,
+    top: Real,
+) -> Option<(Real, Real)> {
+    let (mut roots, mut n) = plateau_roots(q, s, a1, t, top);
+    let tol = plateau_tolerance(t);
+    // The smallest remaining root first (a selection: the first usually verifies).
+    while n > 0 {
+        let mut k = 0;
+        for i in 1..n {
+            if roots[i] < roots[k] {
+                k = i;
+            }
+        }
+        let tp = roots[k];
+        let (d, duration, _, _) = q.head(s, a1, tp);
+        if (duration - t).abs() <= tol {
+            return Some((tp, d));
+        }
+        n -= 1;
+        roots[k] = roots[n];
+    }
+    None
+}
+
+/// The duration tolerance of the profiles [`turn_step2`] keeps.
+#[inline]
+fn plateau_tolerance(t: Real) -> Real {
+    1e-10 * t.max(1.0)
+}
+
+/// The closed-form candidates of [`plateau_time`] in `[0, top]`, unverified and unordered.
+fn plateau_roots(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) -> ([Real; 8], usize) {
     let l = &q.lim;
     let jm = l.j_max;
     let tau = (s * (a1 - q.a0) / jm).max(0.0);
     let (_, v1, _) = integrate(0.0, q.v0, q.a0, s * jm, tau);
     let dv0 = q.vf - v1;
     let rest = t - tau;
-    // The duration tolerance of the profiles [`turn_step2`] keeps.
-    let tol = 1e-10 * t.max(1.0);
-    let mut best: Option<Real> = None;
+    let mut roots = [0.0; 8];
+    let mut n = 0;
     let mut consider = |tp: Real| {
-        if !(tp >= 0.0 && tp <= top) || best.is_some_and(|b| b <= tp) {
-            return;
-        }
-        if (q.head(s, a1, tp).1 - t).abs() <= tol {
-            best = Some(tp);
+        if tp >= 0.0 && tp <= top {
+            roots[n] = tp;
+            n += 1;
         }
     };
     for s2 in [1.0, -1.0] {
@@ -473,6 +516,24 @@ fn plateau_time(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) -> O
                 consider(w / qa);
                 consider(qc / w);
             }
+        }
+    }
+    (roots, n)
+}
+
+/// [`plateau_time`]'s plateau time as it was up to session 11, for its test: every candidate
+/// verified, the smallest that verifies kept.
+#[cfg(test)]
+fn plateau_time_all(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) -> Option<Real> {
+    let (roots, n) = plateau_roots(q, s, a1, t, top);
+    let tol = plateau_tolerance(t);
+    let mut best: Option<Real> = None;
+    for &tp in &roots[..n] {
+        if best.is_some_and(|b| b <= tp) {
+            continue;
+        }
+        if (q.head(s, a1, tp).1 - t).abs() <= tol {
+            best = Some(tp);
         }
     }
     best
@@ -508,19 +569,23 @@ fn turn_step2(
     // edge has no bracket on the grid (the long-run failures high 305972, 402366 and
     // brake 263722: rsruckig's tail profile turned at 5514 in a feasible range of width 1500
     // out of 15 000).
+    // `g` at pass 1's grid points, per family and sign, for pass 2 (the same points).
+    let mut grid_values = [[None; TURN_SAMPLES + 1 + 8]; 4];
     for edges in [false, true] {
         for tail in [false, true] {
             let q = if tail { pb.reversed() } else { *pb };
             let l = q.lim;
             for s in [1i8, -1] {
+                let values = &mut grid_values[2 * usize::from(tail) + usize::from(s < 0)];
                 let sf = Real::from(s);
                 let lim_a = if s > 0 { l.a_max } else { l.a_min };
                 let (lo, hi) = (q.a0, lim_a);
                 if (hi - lo) * sf <= 0.0 {
                     continue;
                 }
-                // Plateau time giving duration t at turning acceleration a1 (None if infeasible).
-                let plateau = |a1: Real| -> Option<Real> {
+                // Plateau time giving duration t at turning acceleration a1, with the profile's
+                // displacement (None if infeasible).
+                let plateau = |a1: Real| -> Option<(Real, Real)> {
                     let h = |tp: Real| q.head(sf, a1, tp).1 - t;
                     let h0 = h(0.0);
                     if h0 > 0.0 {
@@ -537,7 +602,7 @@ fn turn_step2(
                     // the jump (measured: 70 % of the calls of a slow 7-DOF input).
                     plateau_time(&q, sf, a1, t, top)
                 };
-                let g = |a1: Real| plateau(a1).map(|tp| (q.head(sf, a1, tp).0 - q.dp, tp));
+                let g = |a1: Real| plateau(a1).map(|(tp, d)| (d - q.dp, tp));
                 // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
                 let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
                 let mut nx = 0;
@@ -553,11 +618,22 @@ fn turn_step2(
                     }
                 }
                 let xs = &mut xs[..nx];
-                xs.sort_unstable_by(|x, y| ((x - lo) * sf).total_cmp(&((y - lo) * sf)));
+                // Insertion sort: the uniform grid is in order already, only the seeds move.
+                for i in 1..xs.len() {
+                    let mut k = i;
+                    while k > 0
+                        && ((xs[k - 1] - lo) * sf).total_cmp(&((xs[k] - lo) * sf))
+                            == core::cmp::Ordering::Greater
+                    {
+                        xs.swap(k - 1, k);
+                        k -= 1;
+                    }
+                }
                 let mut prev: Option<(Real, Real)> = None;
                 let mut last: Option<(Real, bool)> = None;
-                for &xb in xs.iter() {
-                    let gb = g(xb);
+                for (k, &xb) in xs.iter().enumerate() {
+                    let gb = if edges { values[k] } else { g(xb) };
+                    values[k] = gb;
                     let mut found = None;
                     if edges {
                         if let Some((xa, valid_a)) = last
@@ -656,6 +732,48 @@ mod tests {
     use super::super::input::Limits;
     use super::super::step1::step1;
     use super::*;
+
+    #[test]
+    fn plateau_time_takes_the_smallest_verified_root() {
+        // Verifying the closed-form roots in ascending order up to the first that holds gives
+        // bit for bit the plateau time of verifying every root and keeping the smallest (the
+        // code up to session 11), and the displacement of that profile; on random problems,
+        // turning accelerations and durations around the head profile's own.
+        let mut r = crate::math::SplitMix(97);
+        let (mut found, mut calls) = (0, 0);
+        for _ in 0..20_000 {
+            let pb = PositionProblem::random(&mut r);
+            for q in [pb, pb.reversed()] {
+                for s in [1.0, -1.0] {
+                    let lim = if s > 0.0 { q.lim.a_max } else { q.lim.a_min };
+                    let a1 = q.a0 + (lim - q.a0) * r.uniform();
+                    let tp = if r.uniform() < 0.5 { 0.0 } else { r.uniform() };
+                    let t = q.head(s, a1, tp).1
+                        * (if r.uniform() < 0.5 {
+                            1.0
+                        } else {
+                            r.range([0.8, 1.5])
+                        });
+                    let tau = (s * (a1 - q.a0) / q.lim.j_max).max(0.0);
+                    let top = (t - tau).max(0.0);
+                    let new = plateau_time(&q, s, a1, t, top);
+                    let old = plateau_time_all(&q, s, a1, t, top);
+                    assert_eq!(
+                        new.map(|x| x.0.to_bits()),
+                        old.map(Real::to_bits),
+                        "{q:?} {s} {a1} {t}"
+                    );
+                    if let Some((tp, d)) = new {
+                        assert_eq!(d.to_bits(), q.head(s, a1, tp).0.to_bits());
+                        found += 1;
+                    }
+                    calls += 1;
+                }
+            }
+        }
+        eprintln!("plateau_time: {found} of {calls} with a root");
+        assert!(found * 4 > calls, "{found} of {calls}");
+    }
 
     /// The fast path's closed-form end: at the time-optimal peak velocity, `f` and `h` of
     /// the evaluated halves equal `x1·(t − duration)` and `duration − tc − t` to the rounding
