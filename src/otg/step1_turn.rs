@@ -300,21 +300,7 @@ fn turn_range_misses(
     full: Transition,
     t_hi: Real,
 ) -> bool {
-    let l = &pb.lim;
-    // The far limit `M` of the family's mirrored terms: for the tail family that of the
-    // reversed problem (limits `−a_min`, `−a_max`), as in [`Mirrored::new`].
-    let (upper, lower) = if tail {
-        (-l.a_min, -l.a_max)
-    } else {
-        (l.a_max, l.a_min)
-    };
-    let m = if sg > 0.0 { -lower } else { upper };
-    let (v0, a0, vf, af) = if tail {
-        (sg * pb.vf, -sg * pb.af, sg * pb.v0, -sg * pb.a0)
-    } else {
-        (sg * pb.v0, sg * pb.a0, sg * pb.vf, sg * pb.af)
-    };
-    let env = TurnEnvelope::new(v0, a0, vf, af, l.j_max, m);
+    let env = TurnEnvelope::of(pb, sg, tail);
     let (d, tol) = (sg * pb.dp, 2.0 * pb.p_tol);
     if d > sg * full.displacement {
         d > env.upper(t_hi) + tol
@@ -404,6 +390,27 @@ fn cubic_integral(t: Real, v: Real, a: Real, jk: Real) -> Real {
 }
 
 impl TurnEnvelope {
+    /// The head family of sign `sg` of `pb` (with `tail`, of the tail family: the head family
+    /// of the reversed problem, mirrored here without building it).
+    #[inline]
+    fn of(pb: &PositionProblem, sg: Real, tail: bool) -> Self {
+        let l = &pb.lim;
+        // The far limit `M` of the family's mirrored terms: for the tail family that of the
+        // reversed problem (limits `−a_min`, `−a_max`), as in [`Mirrored::new`].
+        let (upper, lower) = if tail {
+            (-l.a_min, -l.a_max)
+        } else {
+            (l.a_max, l.a_min)
+        };
+        let m = if sg > 0.0 { -lower } else { upper };
+        let (v0, a0, vf, af) = if tail {
+            (sg * pb.vf, -sg * pb.af, sg * pb.v0, -sg * pb.a0)
+        } else {
+            (sg * pb.v0, sg * pb.a0, sg * pb.vf, sg * pb.af)
+        };
+        Self::new(v0, a0, vf, af, l.j_max, m)
+    }
+
     /// The head family of the mirrored start `(v0, a0 < 0)`, target `(vf, af)`, jerk `j` and
     /// far limit `m`.
     #[inline]
@@ -1791,10 +1798,12 @@ mod tests {
             let pb = problem_of_kind(kind, i, &mut r);
             let l = pb.lim;
             let full = transition(pb.v0, pb.a0, pb.vf, pb.af, l.a_max, l.a_min, l.j_max);
-            for q in [pb, pb.reversed()] {
+            for tail in [false, true] {
+                // Sampled on the (reversed) problem itself, bounded by the envelope that
+                // `turn_range_misses` builds from `pb`.
+                let q = if tail { pb.reversed() } else { pb };
                 let Some(sg) = turn_sign(&q) else { continue };
-                let m = if sg > 0.0 { -q.lim.a_min } else { q.lim.a_max };
-                let env = TurnEnvelope::new(sg * q.v0, sg * q.a0, sg * q.vf, sg * q.af, l.j_max, m);
+                let env = TurnEnvelope::of(&pb, sg, tail);
                 for k in 0..=40 {
                     let x = sg * q.a0 * (1.0 - k as Real / 40.0);
                     let (d, t, _, tr) = q.head(sg, sg * x, 0.0);

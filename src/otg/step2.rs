@@ -156,15 +156,8 @@ pub(crate) fn step2_with(
         }
     }
     let xs = &mut xs[..n];
-    // Insertion sort (the breakpoints and their samples are in order already, only the step-1
-    // candidates move), in the order of `total_cmp` as before.
-    for i in 1..n {
-        let mut k = i;
-        while k > 0 && xs[k - 1].total_cmp(&xs[k]) == core::cmp::Ordering::Greater {
-            xs.swap(k - 1, k);
-            k -= 1;
-        }
-    }
+    // The breakpoints and their samples are in order already, only the step-1 candidates move.
+    sort_almost_sorted(xs, |x| x);
 
     let target = if best_c.family == Family::Peak {
         best_c.vp
@@ -472,6 +465,18 @@ fn plateau_time(
     None
 }
 
+/// `xs` in ascending order of `key` (by `total_cmp`), by insertion: cheap for the almost
+/// sorted grids of step 2 (a library sort cost about 3 000 instructions per failing step 2).
+fn sort_almost_sorted(xs: &mut [Real], key: impl Fn(Real) -> Real) {
+    for i in 1..xs.len() {
+        let mut k = i;
+        while k > 0 && key(xs[k - 1]).total_cmp(&key(xs[k])) == core::cmp::Ordering::Greater {
+            xs.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+}
+
 /// The duration tolerance of the profiles [`turn_step2`] keeps.
 #[inline]
 fn plateau_tolerance(t: Real) -> Real {
@@ -618,17 +623,8 @@ fn turn_step2(
                     }
                 }
                 let xs = &mut xs[..nx];
-                // Insertion sort: the uniform grid is in order already, only the seeds move.
-                for i in 1..xs.len() {
-                    let mut k = i;
-                    while k > 0
-                        && ((xs[k - 1] - lo) * sf).total_cmp(&((xs[k] - lo) * sf))
-                            == core::cmp::Ordering::Greater
-                    {
-                        xs.swap(k - 1, k);
-                        k -= 1;
-                    }
-                }
+                // The uniform grid is in order already, only the seeds move.
+                sort_almost_sorted(xs, |x| (x - lo) * sf);
                 let mut prev: Option<(Real, Real)> = None;
                 let mut last: Option<(Real, bool)> = None;
                 for (k, &xb) in xs.iter().enumerate() {
@@ -658,11 +654,14 @@ fn turn_step2(
                     } else {
                         prev = None;
                     }
-                    // The plateau root may sit on a jump of the duration (the transition turning
-                    // direction): keep only profiles that really last `t`.
-                    if let Some((a1, tp)) = found
-                        && (q.head(sf, a1, tp).1 - t).abs() <= 1e-10 * t.max(1.0)
-                    {
+                    // Every root comes from `g`, whose plateau time `plateau_time` has verified on
+                    // the real profile: it lasts `t` even where the plateau root sits on a jump of
+                    // the duration (the transition turning direction).
+                    if let Some((a1, tp)) = found {
+                        debug_assert!(
+                            (q.head(sf, a1, tp).1 - t).abs() <= plateau_tolerance(t),
+                            "{q:?} {a1} {tp} {t}"
+                        );
                         let c = Candidate {
                             family: if tail {
                                 Family::Tail(s)
