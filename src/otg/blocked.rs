@@ -273,9 +273,10 @@ impl Gaps {
 
     /// Decides an open gap `k` with step 2 as the constructive witness, at the fractions
     /// [`WITNESS`] of the gap (the first profile found ends it): feasible if one exists,
-    /// blocked otherwise. Several points, because step 2 does not cover every profile shape
-    /// of the peer: it has rare holes (durations where rsruckig has a profile and step 2 finds
-    /// none, ~1e-4 of the audit's probes), and a hole is no proof that a gap is blocked. The
+    /// blocked otherwise. Several points, because step 2 searches by sampling: a hole
+    /// (a duration where rsruckig has a profile and step 2 finds none; 8e-5 of the audit's
+    /// probes before session 13, none in 1.86 M since) cannot be excluded, and a hole is no
+    /// proof that a gap is blocked. The
     /// calculator takes its failure at the duration it tries as the witness instead (one
     /// point: a further failing step 2 is the slow path), so a hole there costs at most the
     /// rest of that gap in that calculation (a later candidate is used).
@@ -390,8 +391,10 @@ mod tests {
     }
 
     /// rsruckig's answer for the 1-DOF problem with `minimum_duration = t`: whether its
-    /// trajectory lasts exactly `t` (to 1e-9 relative), i.e. it has a profile of that
-    /// duration. Only for problems without a brake (whose durations are rsruckig's too).
+    /// trajectory lasts exactly `t` (to 1e-9 relative) within the jerk limit, i.e. it has a
+    /// profile of that duration. Only for problems without a brake (whose durations are
+    /// rsruckig's too). Its step 2 can return a profile whose jerk exceeds the limit (seen
+    /// 15× the limit; README, FACTS): that is no profile.
     fn ruckig_has(pb: &PositionProblem, t: Real) -> bool {
         use rsruckig::prelude as rk;
         let l = &pb.lim;
@@ -412,6 +415,10 @@ mod tests {
         let mut traj = rk::Trajectory::new(None);
         matches!(otg.calculate(&r, &mut traj), Ok(rk::RuckigResult::Working))
             && (traj.get_duration() - t).abs() <= 1e-9 * t.max(1.0)
+            && traj.get_profiles()[0][0]
+                .j
+                .iter()
+                .all(|j| j.abs() <= l.j_max * (1.0 + 1e-9))
     }
 
     /// Probes every gap between consecutive distinct candidate durations (wider than 1e-9
@@ -442,6 +449,9 @@ mod tests {
                 let ours = step2(pb, &s, t, &mut w).is_some();
                 let theirs = no_brake && ruckig_has(pb, t);
                 a.step2_holes += usize::from(theirs && !ours);
+                if theirs && !ours {
+                    eprintln!("{pb:?}: step 2 finds no profile of duration {t:e}, rsruckig one");
+                }
                 found += usize::from(ours || theirs);
             }
             let mid = 0.5 * (lo + hi);
@@ -460,7 +470,8 @@ mod tests {
     }
 
     /// Every gap's state agrees with the oracle (step 2 or rsruckig) at four other points (0
-    /// false blocks, 0 gaps reported feasible where it finds nothing, 0 mixed gaps), over the replay input and
+    /// false blocks, 0 gaps reported feasible where it finds nothing, 0 mixed gaps), and step 2
+    /// finds a profile wherever rsruckig has one (0 holes), over the replay input and
     /// `OTG_SERVO_BLOCKED_CASES` (default 20 000, at least 4000) random moving-target problems.
     #[test]
     fn blocked_intervals_agree_with_step2() {
@@ -498,6 +509,9 @@ mod tests {
         );
         assert!(a.gaps > 300 && a.blocked > 100, "{} {}", a.gaps, a.blocked);
         assert_eq!((a.false_blocks, a.unreported, a.mixed), (0, 0, 0));
+        // No duration where rsruckig has a valid profile and step 2 none (before session 13:
+        // 1 probe here with the default count, 156 with 4 000 000 problems; since: 0 there).
+        assert_eq!(a.step2_holes, 0);
     }
 
     /// The replay input's known intervals (README, session 4): DOF 0 is blocked between its

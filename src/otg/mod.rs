@@ -74,8 +74,10 @@
 //! - Step 2 covers cruises at any velocity, the head / tail families with a free plateau (its
 //!   time in closed form; when the grid of turning accelerations finds nothing, the edges of
 //!   the feasible range are searched too), the alternating family and the snapped profiles,
-//!   but not every profile shape of the peer's step 2 (rare holes: durations where rsruckig
-//!   has a profile and step 2 none, ~1e-4 of the blocked-gap audit's probes). When step 2
+//!   by sampled searches, not the peer's closed forms per profile shape: a hole (a duration
+//!   where rsruckig has a valid profile and step 2 none) cannot be excluded. The blocked-gap
+//!   audit shows none in 1.86 M probes of 4 M problems since session 13 (156 before: roots
+//!   next to infeasible stretches of the turning acceleration, `step2.rs`). When step 2
 //!   fails where a profile is known to exist, a denser search of that DOF (the safety net,
 //!   at most once per answer; unreached on the test families) looks for the end of a blocked
 //!   interval step 1 missed and offers it as a later synchronization candidate. Measured (README, OTG section): 0 failures in the 220 000 CI

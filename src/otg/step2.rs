@@ -229,7 +229,7 @@ pub(crate) fn step2_with(
         return Some(c);
     }
     work.step2_turn += 1;
-    if let Some(c) = turn_step2(pb, &best_c, t, &mut accept) {
+    if let Some(c) = turn_step2(pb, s1, t, &mut accept) {
         return Some(c);
     }
     work.step2_alternating += 1;
@@ -547,18 +547,23 @@ fn plateau_time_all(q: &PositionProblem, s: Real, a1: Real, t: Real, top: Real) 
 /// Grid points of the turning acceleration in [`turn_step2`].
 const TURN_SAMPLES: usize = 8;
 
+/// Largest grid of [`turn_step2`]: the uniform points, the time-optimal profile's segment-end
+/// accelerations and two points per step-1 candidate of the family.
+const GRID: usize = TURN_SAMPLES + 1 + 8 + 2 * super::step1::MAX_CANDIDATES;
+
 /// Step 2 in the head / tail families (for DOFs whose profiles turn their acceleration
 /// without passing through zero): for every turning acceleration `a1` the plateau time at
 /// `a1` is solved from the duration, and `a1` from the displacement (nested bounded Brent).
 fn turn_step2(
     pb: &PositionProblem,
-    best: &Candidate,
+    s1: &Step1,
     t: Real,
     accept: &mut impl FnMut(&Candidate, Option<&Halves>) -> bool,
 ) -> Option<Candidate> {
     // The accelerations at the segment ends of the time-optimal profile: for a duration just
     // above the minimal one only turning accelerations near those are feasible, a narrow
     // range the uniform grid can miss (tracking_paper episode 393, cycle 670).
+    let best = &s1.candidates[s1.best];
     let mut seeds = [Real::NAN; 8];
     {
         let (seg, n) = pb.segments(best);
@@ -575,7 +580,7 @@ fn turn_step2(
     // brake 263722: rsruckig's tail profile turned at 5514 in a feasible range of width 1500
     // out of 15 000).
     // `g` at pass 1's grid points, per family and sign, for pass 2 (the same points).
-    let mut grid_values = [[None; TURN_SAMPLES + 1 + 8]; 4];
+    let mut grid_values = [[None; GRID]; 4];
     for edges in [false, true] {
         for tail in [false, true] {
             let q = if tail { pb.reversed() } else { *pb };
@@ -609,7 +614,7 @@ fn turn_step2(
                 };
                 let g = |a1: Real| plateau(a1).map(|(tp, d)| (d - q.dp, tp));
                 // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
-                let mut xs = [0.0; TURN_SAMPLES + 1 + 8];
+                let mut xs = [0.0; GRID];
                 let mut nx = 0;
                 for k in 0..=TURN_SAMPLES {
                     xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
@@ -620,6 +625,36 @@ fn turn_step2(
                     if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
                         xs[nx] = a;
                         nx += 1;
+                    }
+                }
+                // The turning accelerations of the family's own step-1 candidates, and next to
+                // each the point one doubled Newton step on the zero-plateau duration away: for
+                // a duration just below a candidate's, the turning accelerations where it can
+                // be met are a narrow range next to the candidate's, between two grid points
+                // (the audit's step-2 holes t = 0.33915, 0.54793 and 0.13470).
+                let own = if tail {
+                    Family::Tail(s)
+                } else {
+                    Family::Head(s)
+                };
+                let inside = |a: Real| (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0;
+                let h0 = |a: Real| q.head(sf, a, 0.0).1 - t;
+                for c in &s1.candidates[..s1.count] {
+                    let a = c.vp;
+                    if c.family != own || !inside(a) {
+                        continue;
+                    }
+                    xs[nx] = a;
+                    nx += 1;
+                    let h = h0(a);
+                    if h > 0.0 {
+                        let d = 1e-7 * (hi - lo).abs();
+                        let slope = (h0(a + d) - h0(a - d)) / (2.0 * d);
+                        let x = a - 2.0 * h / slope;
+                        if x.is_finite() && inside(x) {
+                            xs[nx] = x;
+                            nx += 1;
+                        }
                     }
                 }
                 let xs = &mut xs[..nx];
@@ -635,7 +670,7 @@ fn turn_step2(
                         if let Some((xa, valid_a)) = last
                             && valid_a != gb.is_some()
                         {
-                            found = edge_root(&g, xa, xb, valid_a);
+                            found = edge_root(&g, xa, xb, valid_a, 0.5 * q.p_tol);
                         }
                         last = Some((xb, gb.is_some()));
                     } else if let Some((gv, tp)) = gb {
@@ -646,9 +681,14 @@ fn turn_step2(
                             && (ga < 0.0) != (gv < 0.0)
                         {
                             let x = brent(|x| g(x).map_or(Real::NAN, |r| r.0), xa, xb, ga, gv);
-                            if let Some((_, tp)) = g(x) {
-                                found = Some((x, tp));
-                            }
+                            found = match g(x) {
+                                Some((gx, tp)) if gx.abs() <= q.p_tol => Some((x, tp)),
+                                // Brent ended on an infeasible point or on a jump of `g`: the
+                                // cell holds an infeasible stretch (the duration cannot be met
+                                // there) or a change of the plateau root, and the sign change
+                                // may be a root next to it (the audit's step-2 holes).
+                                _ => split_root(&g, (xa, ga), xb, q.p_tol),
+                            };
                         }
                         prev = Some((xb, gv));
                     } else {
@@ -686,15 +726,59 @@ fn turn_step2(
 /// Bisection steps of [`edge_root`] (the edge to 2⁻²⁴ of a grid cell).
 const EDGE_STEPS: usize = 24;
 
+/// Further bisection steps of [`edge_root`] towards an edge where `g` has come within
+/// [`EDGE_NEAR`] of its value inside without changing sign (to the resolution of `x`).
+const EDGE_FINE_STEPS: usize = 40;
+
+/// Share of `|g|` inside that `|g|` at the edge must be below for [`edge_root`] to go on
+/// towards the edge.
+const EDGE_NEAR: Real = 1e-2;
+
+/// Bisection steps of [`split_root`].
+const SPLIT_STEPS: usize = 60;
+
+/// A root of `g` in a grid cell `[xa, xb]` where `g` changes sign between its ends but Brent
+/// found none (the cell holds an infeasible stretch or a jump of `g`, where the plateau
+/// root changes): bisection on the sign of `g` (bounded: [`SPLIT_STEPS`] evaluations), and at
+/// the first infeasible point the edge search ([`edge_root`]) on both sides of it; `None` when
+/// the sign change is a jump.
+fn split_root(
+    g: &impl Fn(Real) -> Option<(Real, Real)>,
+    (mut xa, ga): (Real, Real),
+    mut xb: Real,
+    p_tol: Real,
+) -> Option<(Real, Real)> {
+    let rising = ga < 0.0;
+    for _ in 0..SPLIT_STEPS {
+        let m = 0.5 * (xa + xb);
+        if m == xa || m == xb {
+            break;
+        }
+        match g(m) {
+            None => {
+                return edge_root(g, xa, m, true, 0.5 * p_tol)
+                    .or_else(|| edge_root(g, m, xb, false, 0.5 * p_tol));
+            }
+            Some((gm, tp)) if gm.abs() <= F_TOL * p_tol => return Some((m, tp)),
+            Some((gm, _)) if (gm < 0.0) == rising => xa = m,
+            Some(_) => xb = m,
+        }
+    }
+    None
+}
+
 /// A root of `g` (position error and plateau time, `None` where the duration cannot be met)
 /// between the grid point of `[xa, xb]` where it is defined (`xa` if `valid_a`) and the edge
 /// of its domain inside the cell, found by bisection on the domain (bounded: `EDGE_STEPS`
-/// evaluations of `g`) and then by Brent if `g` changes sign on that side.
+/// evaluations of `g`) and then by Brent if `g` changes sign on that side. Without a sign
+/// change, the edge itself when `g` there is within `tol` after [`EDGE_FINE_STEPS`] more
+/// bisection steps (only where `g` has fallen below [`EDGE_NEAR`] of its value inside).
 fn edge_root(
     g: &impl Fn(Real) -> Option<(Real, Real)>,
     xa: Real,
     xb: Real,
     valid_a: bool,
+    tol: Real,
 ) -> Option<(Real, Real)> {
     let (mut inside, mut outside) = if valid_a { (xa, xb) } else { (xb, xa) };
     let (g_in, _) = g(inside)?;
@@ -714,7 +798,30 @@ fn edge_root(
     }
     let x_in = if valid_a { xa } else { xb };
     if g_in == 0.0 || (g_in < 0.0) == (g_edge < 0.0) {
-        return None;
+        // No sign change on the way to the edge, but `g` may end at the edge itself (it
+        // vanishes there like a square root: the profile of the edge is the root; audit
+        // hole t = 0.6033): closer to the edge, up to the resolution of `x`.
+        if g_edge.abs() > EDGE_NEAR * g_in.abs() {
+            return None;
+        }
+        for _ in 0..EDGE_FINE_STEPS {
+            let m = 0.5 * (inside + outside);
+            if m == inside || m == outside {
+                break;
+            }
+            match g(m) {
+                Some((gm, _)) => {
+                    (x_edge, g_edge) = (m, gm);
+                    inside = m;
+                }
+                None => outside = m,
+            }
+        }
+        return if g_edge.abs() <= tol {
+            g(x_edge).map(|(_, tp)| (x_edge, tp))
+        } else {
+            None
+        };
     }
     let x = brent(
         |x| g(x).map_or(Real::NAN, |r| r.0),
@@ -831,6 +938,257 @@ mod tests {
             let (d, tt) = pb.eval(c.vp);
             // Within the root tolerance of step 2 (`F_TOL` of the position tolerance 1e-8).
             assert!((d + c.vp * (t - tt) - 1.0).abs() <= F_TOL * 1e-8);
+        }
+    }
+
+    /// The step-2 holes of the blocked-interval audit before session 13 (12 probes in its
+    /// 300 000 problems, `blocked.rs`): durations inside a gap between step-1 candidates where
+    /// rsruckig has a profile and step 2 found none. In each a head / tail profile exists next
+    /// to an infeasible stretch of turning accelerations: a sign change across it (Brent ends
+    /// on the stretch or on a jump), a root at its very edge, or a narrow feasible range next
+    /// to a step-1 candidate between two grid points. Each now gets a checked profile of the
+    /// duration.
+    #[test]
+    fn step2_finds_the_audit_holes() {
+        let holes = [
+            (
+                PositionProblem {
+                    v0: 1.3014051108192792,
+                    a0: -0.7259455679722113,
+                    vf: 1.0686313152460325,
+                    af: -0.9368480880376227,
+                    dp: 0.40482220515029627,
+                    lim: Limits {
+                        v_max: 2.6746486332799173,
+                        v_min: -1.4836139792081917,
+                        a_max: 1.7383042613738406,
+                        a_min: -2.7021207320848633,
+                        j_max: 1.9137929337263497,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                3.39149823414448e-1,
+            ),
+            (
+                PositionProblem {
+                    v0: 1.7724915256773786,
+                    a0: -0.1681003165271786,
+                    vf: -1.6788133488078785,
+                    af: -0.015825012570406027,
+                    dp: 0.06845906902376779,
+                    lim: Limits {
+                        v_max: 2.8132451392032713,
+                        v_min: -2.0768946846887717,
+                        a_max: 1.924325773946948,
+                        a_min: -2.033114045569309,
+                        j_max: 9.599379771695535,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                2.0193313255148873e0,
+            ),
+            (
+                PositionProblem {
+                    v0: 1.5559062264353951,
+                    a0: -0.07625395681398517,
+                    vf: -1.6308387934966484,
+                    af: -0.42082632989929325,
+                    dp: -0.0883988112588752,
+                    lim: Limits {
+                        v_max: 2.694474214258119,
+                        v_min: -1.7562648976441873,
+                        a_max: 0.40695617471803663,
+                        a_min: -1.1772138284488047,
+                        j_max: 10.642034515284632,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                2.869793985786082e0,
+            ),
+            (
+                PositionProblem {
+                    v0: -0.11417977776497779,
+                    a0: 0.29947386060813685,
+                    vf: 0.6273956829002691,
+                    af: 0.008456009685937738,
+                    dp: 0.31002826266160405,
+                    lim: Limits {
+                        v_max: 1.9754876432077786,
+                        v_min: -2.7520129181322517,
+                        a_max: 0.6431456987712423,
+                        a_min: -0.6710248499121615,
+                        j_max: 21.616915132295635,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                1.197355998746236e0,
+            ),
+            (
+                PositionProblem {
+                    v0: -0.22557720894635436,
+                    a0: -1.8258323634433162,
+                    vf: -0.6837598812170396,
+                    af: -0.9220604877268201,
+                    dp: -0.2809829466525916,
+                    lim: Limits {
+                        v_max: 0.36677709436516076,
+                        v_min: -2.7092300353023657,
+                        a_max: 0.6413145204849818,
+                        a_min: -2.4696373590225136,
+                        j_max: 4.581384435057477,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                5.479312837880029e-1,
+            ),
+            (
+                PositionProblem {
+                    v0: -1.356024610104682,
+                    a0: 0.482953920677873,
+                    vf: 0.728860593977406,
+                    af: 0.08675057947537468,
+                    dp: -0.4545991614697115,
+                    lim: Limits {
+                        v_max: 1.1975876027215355,
+                        v_min: -1.8395451140533954,
+                        a_max: 1.5070451815240242,
+                        a_min: -0.6340600773268992,
+                        j_max: 20.473816245956353,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                1.483656983601047e0,
+            ),
+            (
+                PositionProblem {
+                    v0: -1.356024610104682,
+                    a0: 0.482953920677873,
+                    vf: 0.728860593977406,
+                    af: 0.08675057947537468,
+                    dp: -0.4545991614697115,
+                    lim: Limits {
+                        v_max: 1.1975876027215355,
+                        v_min: -1.8395451140533954,
+                        a_max: 1.5070451815240242,
+                        a_min: -0.6340600773268992,
+                        j_max: 20.473816245956353,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                1.4951876332899738e0,
+            ),
+            (
+                PositionProblem {
+                    v0: 1.5981953045747652,
+                    a0: -0.1797415621812577,
+                    vf: -1.2732239694406675,
+                    af: -0.9155061391760574,
+                    dp: 0.2759953210323666,
+                    lim: Limits {
+                        v_max: 2.7674193950730825,
+                        v_min: -1.8433351168589767,
+                        a_max: 0.7805112536036102,
+                        a_min: -1.905785707851672,
+                        j_max: 27.581045756907805,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                1.586449160323292e0,
+            ),
+            (
+                PositionProblem {
+                    v0: 0.7198757748188003,
+                    a0: -0.11389524183864186,
+                    vf: -0.09543873152874566,
+                    af: -0.03103042275636181,
+                    dp: 0.18678281535604757,
+                    lim: Limits {
+                        v_max: 1.5016569178406687,
+                        v_min: -0.42160993318976225,
+                        a_max: 1.2376479901749704,
+                        a_min: -1.8519036603381316,
+                        j_max: 20.46672753199645,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                6.032573931173834e-1,
+            ),
+            (
+                PositionProblem {
+                    v0: 0.6878592689929832,
+                    a0: -0.02540942723448686,
+                    vf: -0.6632589350417353,
+                    af: -0.26665636928877356,
+                    dp: 0.051399348106468776,
+                    lim: Limits {
+                        v_max: 2.308556491877167,
+                        v_min: -1.669925157272328,
+                        a_max: 0.1828486429577083,
+                        a_min: -0.5311362464582499,
+                        j_max: 4.713087969399739,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                2.6382286513900453e0,
+            ),
+            (
+                PositionProblem {
+                    v0: 0.6878592689929832,
+                    a0: -0.02540942723448686,
+                    vf: -0.6632589350417353,
+                    af: -0.26665636928877356,
+                    dp: 0.051399348106468776,
+                    lim: Limits {
+                        v_max: 2.308556491877167,
+                        v_min: -1.669925157272328,
+                        a_max: 0.1828486429577083,
+                        a_min: -0.5311362464582499,
+                        j_max: 4.713087969399739,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                2.6799023749517223e0,
+            ),
+            (
+                PositionProblem {
+                    v0: -0.4121775116005477,
+                    a0: -2.1586719516788957,
+                    vf: -0.6874873261529626,
+                    af: -1.4020848621553688,
+                    dp: -0.07470266005157182,
+                    lim: Limits {
+                        v_max: 1.2416668429756212,
+                        v_min: -1.5024869817822966,
+                        a_max: 1.558235970021251,
+                        a_min: -2.482845432175105,
+                        j_max: 18.649564846558356,
+                    },
+                    p_tol: 1e-8,
+                    optimum_only: false,
+                },
+                1.3470453616466296e-1,
+            ),
+        ];
+        let mut w = CalculationWork::default();
+        for (pb, t) in holes {
+            let s1 = step1(&pb).expect("step 1");
+            let c = step2(&pb, &s1, t, &mut w).unwrap_or_else(|| panic!("{pb:?} at {t}"));
+            assert!(check(&pb, &c), "{pb:?} at {t}: {c:?}");
+            assert!(
+                (c.duration - t).abs() <= 1e-10 * t.max(1.0),
+                "{pb:?} at {t}: {c:?}"
+            );
         }
     }
 }
