@@ -273,13 +273,12 @@ impl Gaps {
 
     /// Decides an open gap `k` with step 2 as the constructive witness, at the fractions
     /// [`WITNESS`] of the gap (the first profile found ends it): feasible if one exists,
-    /// blocked otherwise. Several points, because step 2 searches by sampling: a hole
-    /// (a duration where rsruckig has a profile and step 2 finds none; 8e-5 of the audit's
-    /// probes before session 13, none in 1.86 M since) cannot be excluded, and a hole is no
-    /// proof that a gap is blocked. The
-    /// calculator takes its failure at the duration it tries as the witness instead (one
-    /// point: a further failing step 2 is the slow path), so a hole there costs at most the
-    /// rest of that gap in that calculation (a later candidate is used).
+    /// blocked otherwise. Several points, because step 2 searches by sampling: a hole (a
+    /// duration where rsruckig has a profile and step 2 finds none; 8e-5 of the audit's probes
+    /// before session 13, none in 1.86 M since) cannot be excluded, and a hole is no proof
+    /// that a gap is blocked. The calculator takes its failure at the duration it tries as the
+    /// witness instead (one point: a further failing step 2 is the slow path), so a hole there
+    /// costs at most the rest of that gap in that calculation (a later candidate is used).
     #[cfg(test)]
     pub fn witness(
         &mut self,
@@ -394,7 +393,7 @@ mod tests {
     /// trajectory lasts exactly `t` (to 1e-9 relative) within the jerk limit, i.e. it has a
     /// profile of that duration. Only for problems without a brake (whose durations are
     /// rsruckig's too). Its step 2 can return a profile whose jerk exceeds the limit (seen
-    /// 15× the limit; README, FACTS): that is no profile.
+    /// 16× the limit; README, "rsruckig jerk violations"): that is no profile.
     fn ruckig_has(pb: &PositionProblem, t: Real) -> bool {
         use rsruckig::prelude as rk;
         let l = &pb.lim;
