@@ -579,32 +579,33 @@ fn turn_step2(
     // edge has no bracket on the grid (the long-run failures high 305972, 402366 and
     // brake 263722: rsruckig's tail profile turned at 5514 in a feasible range of width 1500
     // out of 15 000).
-    // `g` at pass 1's grid points, per family and sign, for pass 2 (the same points).
+    // Pass 1's grid points and `g` there, per family and sign, for pass 2 (the same points).
+    let mut grids = [([0.0; GRID], 0); 4];
     let mut grid_values = [[None; GRID]; 4];
     for edges in [false, true] {
         for tail in [false, true] {
             let q = if tail { pb.reversed() } else { *pb };
             let l = q.lim;
             for s in [1i8, -1] {
-                let values = &mut grid_values[2 * usize::from(tail) + usize::from(s < 0)];
+                let f = 2 * usize::from(tail) + usize::from(s < 0);
+                let values = &mut grid_values[f];
                 let sf = Real::from(s);
                 let lim_a = if s > 0 { l.a_max } else { l.a_min };
                 let (lo, hi) = (q.a0, lim_a);
                 if (hi - lo) * sf <= 0.0 {
                     continue;
                 }
+                // Duration minus t of the head profile turning at a1 with plateau time tp.
+                let h = |a1: Real, tp: Real| q.head(sf, a1, tp).1 - t;
                 // Plateau time giving duration t at turning acceleration a1, with the profile's
                 // displacement (None if infeasible).
                 let plateau = |a1: Real| -> Option<(Real, Real)> {
-                    let h = |tp: Real| q.head(sf, a1, tp).1 - t;
-                    let h0 = h(0.0);
-                    if h0 > 0.0 {
+                    if h(a1, 0.0) > 0.0 {
                         return None;
                     }
                     let tau = (sf * (a1 - q.a0) / l.j_max).max(0.0);
                     let top = (t - tau).max(0.0);
-                    let ht = h(top);
-                    if ht < 0.0 {
+                    if h(a1, top) < 0.0 {
                         return None;
                     }
                     // No bracketing Brent here: where h changes sign without a root, it jumps (the
@@ -613,53 +614,12 @@ fn turn_step2(
                     plateau_time(&q, sf, a1, t, top)
                 };
                 let g = |a1: Real| plateau(a1).map(|(tp, d)| (d - q.dp, tp));
-                // The uniform grid plus the seeds inside it, ordered from `lo` to `hi`.
-                let mut xs = [0.0; GRID];
-                let mut nx = 0;
-                for k in 0..=TURN_SAMPLES {
-                    xs[nx] = lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real);
-                    nx += 1;
+                if !edges {
+                    let (xs, nx) = &mut grids[f];
+                    *nx = turn_grid(xs, s1, &seeds, (tail, s), (lo, hi), |a| h(a, 0.0));
                 }
-                for &a in &seeds {
-                    let a = if tail { -a } else { a };
-                    if a.is_finite() && (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0 {
-                        xs[nx] = a;
-                        nx += 1;
-                    }
-                }
-                // The turning accelerations of the family's own step-1 candidates, and next to
-                // each the point one doubled Newton step on the zero-plateau duration away: for
-                // a duration just below a candidate's, the turning accelerations where it can
-                // be met are a narrow range next to the candidate's, between two grid points
-                // (the audit's step-2 holes t = 0.33915, 0.54793 and 0.13470).
-                let own = if tail {
-                    Family::Tail(s)
-                } else {
-                    Family::Head(s)
-                };
-                let inside = |a: Real| (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0;
-                let h0 = |a: Real| q.head(sf, a, 0.0).1 - t;
-                for c in &s1.candidates[..s1.count] {
-                    let a = c.vp;
-                    if c.family != own || !inside(a) {
-                        continue;
-                    }
-                    xs[nx] = a;
-                    nx += 1;
-                    let h = h0(a);
-                    if h > 0.0 {
-                        let d = 1e-7 * (hi - lo).abs();
-                        let slope = (h0(a + d) - h0(a - d)) / (2.0 * d);
-                        let x = a - 2.0 * h / slope;
-                        if x.is_finite() && inside(x) {
-                            xs[nx] = x;
-                            nx += 1;
-                        }
-                    }
-                }
-                let xs = &mut xs[..nx];
-                // The uniform grid is in order already, only the seeds move.
-                sort_almost_sorted(xs, |x| (x - lo) * sf);
+                let (xs, nx) = &grids[f];
+                let xs = &xs[..*nx];
                 let mut prev: Option<(Real, Real)> = None;
                 let mut last: Option<(Real, bool)> = None;
                 for (k, &xb) in xs.iter().enumerate() {
@@ -723,6 +683,65 @@ fn turn_step2(
     None
 }
 
+/// The grid of turning accelerations of [`turn_step2`] for one family (`tail`) and sign `s`
+/// (on the problem reversed for the tail family), written to `xs` ordered from `lo` to `hi`
+/// (returns its length): the uniform points, the time-optimal profile's segment-end accelerations `seeds` (of `pb`) inside, and
+/// the turning accelerations of the family's own step-1 candidates, each with the point one
+/// doubled Newton step on the zero-plateau duration `h0` (minus `t`) away where the
+/// candidate's own one is too long: for a duration just below a candidate's, the turning
+/// accelerations where it can be met are a narrow range next to the candidate's, between two
+/// uniform points (the audit's step-2 holes t = 0.33915, 0.54793 and 0.13470).
+fn turn_grid(
+    xs: &mut [Real; GRID],
+    s1: &Step1,
+    seeds: &[Real; 8],
+    (tail, s): (bool, i8),
+    (lo, hi): (Real, Real),
+    h0: impl Fn(Real) -> Real,
+) -> usize {
+    let sf = Real::from(s);
+    let inside = |a: Real| (a - lo) * sf > 0.0 && (hi - a) * sf > 0.0;
+    let mut nx = 0;
+    let mut push = |x: Real| {
+        xs[nx] = x;
+        nx += 1;
+    };
+    for k in 0..=TURN_SAMPLES {
+        push(lo + (hi - lo) * (k as Real) / (TURN_SAMPLES as Real));
+    }
+    for &a in seeds {
+        let a = if tail { -a } else { a };
+        if a.is_finite() && inside(a) {
+            push(a);
+        }
+    }
+    let own = if tail {
+        Family::Tail(s)
+    } else {
+        Family::Head(s)
+    };
+    for c in &s1.candidates[..s1.count] {
+        let a = c.vp;
+        if c.family != own || !inside(a) {
+            continue;
+        }
+        push(a);
+        let h = h0(a);
+        if h > 0.0 {
+            // Central difference over 1e-7 of the range.
+            let d = 1e-7 * (hi - lo).abs();
+            let slope = (h0(a + d) - h0(a - d)) / (2.0 * d);
+            let x = a - 2.0 * h / slope;
+            if x.is_finite() && inside(x) {
+                push(x);
+            }
+        }
+    }
+    // The uniform grid is in order already, only the seeds move.
+    sort_almost_sorted(&mut xs[..nx], |x| (x - lo) * sf);
+    nx
+}
+
 /// Bisection steps of [`edge_root`] (the edge to 2⁻²⁴ of a grid cell).
 const EDGE_STEPS: usize = 24;
 
@@ -767,6 +786,31 @@ fn split_root(
     None
 }
 
+/// `steps` bisection steps of [`edge_root`] between the defined point `inside` and the
+/// undefined `outside` (to the resolution of `x`), `edge` the last defined point `(x, g,
+/// plateau time)`.
+#[inline(always)]
+fn towards_edge(
+    g: &impl Fn(Real) -> Option<(Real, Real)>,
+    (inside, outside): (&mut Real, &mut Real),
+    edge: &mut (Real, Real, Real),
+    steps: usize,
+) {
+    for _ in 0..steps {
+        let m = 0.5 * (*inside + *outside);
+        if m == *inside || m == *outside {
+            break;
+        }
+        match g(m) {
+            Some((gm, tp)) => {
+                *edge = (m, gm, tp);
+                *inside = m;
+            }
+            None => *outside = m,
+        }
+    }
+}
+
 /// A root of `g` (position error and plateau time, `None` where the duration cannot be met)
 /// between the grid point of `[xa, xb]` where it is defined (`xa` if `valid_a`) and the edge
 /// of its domain inside the cell, found by bisection on the domain (bounded: `EDGE_STEPS`
@@ -781,20 +825,13 @@ fn edge_root(
     tol: Real,
 ) -> Option<(Real, Real)> {
     let (mut inside, mut outside) = if valid_a { (xa, xb) } else { (xb, xa) };
-    let (g_in, _) = g(inside)?;
-    let (mut x_edge, mut g_edge) = (inside, g_in);
-    for _ in 0..EDGE_STEPS {
-        let m = 0.5 * (inside + outside);
-        match g(m) {
-            Some((gm, _)) => {
-                (x_edge, g_edge) = (m, gm);
-                inside = m;
-            }
-            None => outside = m,
-        }
-    }
+    let (g_in, tp_in) = g(inside)?;
+    // The last defined point on the way to the edge: `(x, g, plateau time)`.
+    let mut edge = (inside, g_in, tp_in);
+    towards_edge(g, (&mut inside, &mut outside), &mut edge, EDGE_STEPS);
+    let (x_edge, g_edge, tp_edge) = edge;
     if g_edge == 0.0 {
-        return g(x_edge).map(|(_, tp)| (x_edge, tp));
+        return Some((x_edge, tp_edge));
     }
     let x_in = if valid_a { xa } else { xb };
     if g_in == 0.0 || (g_in < 0.0) == (g_edge < 0.0) {
@@ -804,24 +841,9 @@ fn edge_root(
         if g_edge.abs() > EDGE_NEAR * g_in.abs() {
             return None;
         }
-        for _ in 0..EDGE_FINE_STEPS {
-            let m = 0.5 * (inside + outside);
-            if m == inside || m == outside {
-                break;
-            }
-            match g(m) {
-                Some((gm, _)) => {
-                    (x_edge, g_edge) = (m, gm);
-                    inside = m;
-                }
-                None => outside = m,
-            }
-        }
-        return if g_edge.abs() <= tol {
-            g(x_edge).map(|(_, tp)| (x_edge, tp))
-        } else {
-            None
-        };
+        towards_edge(g, (&mut inside, &mut outside), &mut edge, EDGE_FINE_STEPS);
+        let (x_edge, g_edge, tp_edge) = edge;
+        return (g_edge.abs() <= tol).then_some((x_edge, tp_edge));
     }
     let x = brent(
         |x| g(x).map_or(Real::NAN, |r| r.0),
