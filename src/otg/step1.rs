@@ -776,7 +776,15 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: Option<(PeakEval, Real)>) {
         if pb.optimum_only {
             extreme_roots(pb, &ev, s, g_lo, g_hi);
         } else {
-            peak_roots(pb, &ev, s, g_lo, (l.v_max, g_hi), false, Real::INFINITY);
+            peak_roots(
+                pb,
+                &ev,
+                s,
+                (l.v_min, g_lo),
+                (l.v_max, g_hi),
+                false,
+                Real::INFINITY,
+            );
         }
     }
 
@@ -790,17 +798,18 @@ fn search(pb: &PositionProblem, s: &mut Step1, rest: Option<(PeakEval, Real)>) {
     }
 }
 
-/// The roots of `D(vp) = Δp` on `[v_min, x_end]` (`x_end ≤ v_max`) into `s` (`g_lo`, `g_end`:
-/// `D − Δp` at the ends), in ascending order. With `first_only` it stops after the first one
-/// added and returns the right end of the monotone interval that held it, with `D − Δp` there
-/// (no other root lies between the two). With `first_only` and a finite `t_cap` it also stops,
-/// adding nothing, at the first monotone interval with a sign change whose lower bound of `T`
-/// ([`PeakEval::min_duration`]) is at least `t_cap`: its root cannot be shorter than that.
+/// The roots of `D(vp) = Δp` on `[x_start, x_end]` (`v_min ≤ x_start < x_end ≤ v_max`) into
+/// `s` (`g_start`, `g_end`: `D − Δp` at the ends), in ascending order. With `first_only` it
+/// stops after the first one added and returns the right end of the monotone interval that
+/// held it, with `D − Δp` there (no other root lies between the two). With `first_only` and a
+/// finite `t_cap` it also stops, adding nothing, at the first monotone interval with a sign
+/// change where `T` is at least `t_cap` ([`PeakEval::min_duration`], then
+/// [`PeakEval::least_duration`]): its root cannot be shorter than that.
 fn peak_roots(
     pb: &PositionProblem,
     ev: &PeakEval,
     s: &mut Step1,
-    g_lo: Real,
+    (x_start, g_lo): (Real, Real),
     (x_end, g_hi): (Real, Real),
     first_only: bool,
     t_cap: Real,
@@ -808,6 +817,13 @@ fn peak_roots(
     let l = pb.lim;
     let mut pts = [0.0; 8];
     let mut n = pb.breakpoints(&mut pts);
+    if x_start > l.v_min {
+        // The breakpoints above `x_start`, after it.
+        let k = pts[..n].iter().take_while(|&&x| x <= x_start).count();
+        pts.copy_within(k..n, 1);
+        pts[0] = x_start;
+        n = n - k + 1;
+    }
     if x_end < l.v_max {
         n = pts[..n].iter().take_while(|&&x| x < x_end).count();
         pts[n] = x_end;
@@ -816,10 +832,24 @@ fn peak_roots(
     // The last evaluation `(vp, T)`: a root is its last evaluated point, whose duration is
     // then reused.
     let last = core::cell::Cell::new((Real::NAN, Real::NAN));
+    // The one before it (a bracket's two ends are often the last two evaluations).
+    let prev = core::cell::Cell::new((Real::NAN, Real::NAN));
     let g = |x: Real| {
         let (r, t) = ev.eval(x);
+        prev.set(last.get());
         last.set((x, t));
         r
+    };
+    // `T(x)` where one of the last two evaluations was at `x`, else NaN.
+    let known_t = |x: Real| {
+        let ((lx, lt), (px, pt)) = (last.get(), prev.get());
+        if lx == x {
+            lt
+        } else if px == x {
+            pt
+        } else {
+            Real::NAN
+        }
     };
 
     // Roots of D(vp) = Δp, piece by piece. A piece on which interval bounds of the closed-form
@@ -862,8 +892,12 @@ fn peak_roots(
             if ga == 0.0 {
                 root(s, xa);
             } else if (ga < 0.0) != (gb < 0.0) {
-                // Its root would last at least `t_cap`: not searched (`first_only` stops).
-                if t_cap < Real::INFINITY && ev.min_duration(xa, xb) >= t_cap {
+                // Its root would last at least `t_cap`: not searched (`first_only` stops). The
+                // halves' own least durations first, then the least `T` itself.
+                if t_cap < Real::INFINITY
+                    && (ev.min_duration(xa, xb) >= t_cap
+                        || ev.least_duration((xa, known_t(xa)), (xb, known_t(xb))) >= t_cap)
+                {
                     capped.set(true);
                     *at = (xb, gb, sign_of(gb));
                     return;
@@ -954,16 +988,29 @@ fn peak_roots(
 /// roots in between (dips of `D` near breakpoints, as in tracking states) are not searched,
 /// nor the highest where a lower bound of `T` above that interval is not below the best
 /// candidate ([`PeakEval::min_duration`]) or `D` is shown to stay above `Δp` there
-/// ([`PeakEval::min_residual`]); nor is the highest root itself once the same duration bound
-/// on its own monotone interval is not below the best (the scan's `t_cap`: in the unsynchronized
-/// 6-DOF tracking family the highest root is found in three of four searches, and is the
-/// shorter in one of four of those).
+/// ([`PeakEval::min_residual`]). Above both halves' turning velocities and zero `D` and `T`
+/// rise, so one evaluation there tells whether the highest root lies above (then found on that
+/// monotone range, and only where it can be shorter) or below; below, the negated problem's
+/// scan stops at the highest root's monotone interval when `T` there is not below the best
+/// (the scan's `t_cap`: in the unsynchronized 6-DOF tracking family the highest root is found
+/// in three of four searches, and is the shorter in one of four of those). On the wide 1-DOF
+/// inputs near our p99 the highest root lies above that range in a quarter of the searches,
+/// all of them shorter than the lowest; below it the scan finds none in half of them, and
+/// roots that are all longer in the rest.
 fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real, g_hi: Real) {
     let l = pb.lim;
     let floor = if g_lo > 0.0 {
         (l.v_min, g_lo)
     } else {
-        match peak_roots(pb, ev, s, g_lo, (l.v_max, g_hi), true, Real::INFINITY) {
+        match peak_roots(
+            pb,
+            ev,
+            s,
+            (l.v_min, g_lo),
+            (l.v_max, g_hi),
+            true,
+            Real::INFINITY,
+        ) {
             Some(end) => end,
             // No root at all: nothing above either.
             None => return,
@@ -979,17 +1026,47 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
     if ev.min_residual(floor.0, l.v_max) > 0.0 {
         return;
     }
-    // The candidates in the negated problem's terms while its scan adds, so that the duplicate
-    // test of `Step1::add` compares values of one problem (its root at `−x` is this one's `x`).
-    // The scan stops without a root where the duration bound of the highest root's monotone
-    // interval is not below the best so far.
     let best = s.shortest();
+    // Above both halves' turning velocities `v0 + a0·|a0|/(2J)` (and zero) both halves go up:
+    // each half's slope `vp/u + u/(2J)` is positive there, so `D` rises and holds at most one
+    // root, and so does `T` ([`PeakEval::min_duration`]). One evaluation at the lower end `c`
+    // of that range decides it: below `Δp` there, the highest root lies above `c` and lasts at
+    // least `T(c)`; above, none lies above `c`.
+    let c = ev.turning_velocities().1.max(0.0).max(floor.0);
+    let mut top = (l.v_max, g_hi);
+    if c < l.v_max {
+        let (gc, tc) = ev.eval(c);
+        if gc <= 0.0 {
+            if tc < best {
+                let (x, t) = if gc == 0.0 {
+                    (c, tc)
+                } else if g_hi == 0.0 {
+                    (l.v_max, ev.eval(l.v_max).1)
+                } else {
+                    ev.root(c, l.v_max, gc, g_hi)
+                };
+                s.add(Candidate {
+                    family: Family::Peak,
+                    vp: x,
+                    tc: 0.0,
+                    duration: t,
+                });
+            }
+            return;
+        }
+        top = (c, gc);
+    }
+    // Else the highest root lies in `[floor, top]`: the negated problem's scan upwards from
+    // `−top`. The candidates in the negated problem's terms while it adds, so that the
+    // duplicate test of `Step1::add` compares values of one problem (its root at `−x` is this
+    // one's `x`). The scan stops without a root where the duration bound of the highest root's
+    // monotone interval is not below the best so far.
     negate_vp(s);
     peak_roots(
         &pb.negated(),
         &ev.negated(),
         s,
-        -g_hi,
+        (-top.0, -top.1),
         (-floor.0, -floor.1),
         true,
         best,
@@ -1039,7 +1116,15 @@ fn rest_peak(pb: &PositionProblem, ev: &PeakEval, g0: Real, s: &mut Step1) {
         s.add(cruise(l.v_min, g_lo, t_lo));
     } else {
         let g_hi = ev.eval(l.v_max).0;
-        peak_roots(&q, &ev, s, g_lo, (l.v_max, g_hi), true, Real::INFINITY);
+        peak_roots(
+            &q,
+            &ev,
+            s,
+            (l.v_min, g_lo),
+            (l.v_max, g_hi),
+            true,
+            Real::INFINITY,
+        );
     }
     // `s` held nothing before (the near-degenerate candidate returns first).
     if mirrored {
