@@ -981,36 +981,57 @@ fn peak_roots(
 }
 
 /// With only the optimum wanted, the peak family's lowest and highest candidates alone: the
-/// shortest peak profile is one of them (`optimum_only_takes_an_extreme_root`). The lowest is
-/// the cruise at `v_min` (`g_lo > 0`) or the first root of the upward scan; the highest the
-/// cruise at `v_max` (`g_hi < 0`) or the first root of the negated problem's upward scan,
-/// which ends where the monotone interval of the lowest root ended (no root between). The
-/// roots in between (dips of `D` near breakpoints, as in tracking states) are not searched,
-/// nor the highest where a lower bound of `T` above that interval is not below the best
-/// candidate ([`PeakEval::min_duration`]) or `D` is shown to stay above `Δp` there
-/// ([`PeakEval::min_residual`]). Above both halves' turning velocities and zero `D` and `T`
-/// rise, so one evaluation there tells whether the highest root lies above (then found on that
-/// monotone range, and only where it can be shorter) or below; below, the negated problem's
-/// scan stops at the highest root's monotone interval when `T` there is not below the best
-/// (the scan's `t_cap`: in the unsynchronized 6-DOF tracking family the highest root is found
-/// in three of four searches, and is the shorter in one of four of those). On the wide 1-DOF
-/// inputs near our p99 the highest root lies above that range in a quarter of the searches,
-/// all of them shorter than the lowest; below it the scan finds none in half of them, and
-/// roots that are all longer in the rest.
+/// shortest peak profile is one of them (`optimum_only_takes_an_extreme_root`). Below the
+/// lower of the halves' turning velocities and zero both halves go down and `D` rises, above
+/// the higher one and zero both go up and `D` and `T` rise
+/// (`displacement_rises_beyond_the_turning_velocities`), so each extreme root is first looked
+/// for on its side's monotone range, by one evaluation at its end:
+/// - the lowest: the cruise at `v_min` (`g_lo > 0`), else the root below that end, else the
+///   first root of the upward scan from there;
+/// - the highest: the cruise at `v_max` (`g_hi < 0`), else the root above that end (searched
+///   only where `T` there is below the best), else the first root of the negated problem's
+///   upward scan down to where the lowest root's monotone interval ended (no root between).
+///
+/// The roots in between (dips of `D` near breakpoints, as in tracking states) are not
+/// searched, nor the highest where a lower bound of `T` above that interval is not below the
+/// best candidate ([`PeakEval::min_duration`]) or `D` is shown to stay above `Δp` there
+/// ([`PeakEval::min_residual`]); the negated scan stops at the highest root's monotone interval
+/// when `T` there is not below the best (its `t_cap`: in the unsynchronized 6-DOF tracking
+/// family the highest root is found in three of four searches, and is the shorter in one of
+/// four of those). On the wide 1-DOF inputs near our p99 (session 14), the highest root lay
+/// above its range's end in 126 of 486 searches, every time shorter than the lowest; below it
+/// the negated scan found none in 246 and roots no shorter in 114.
 fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real, g_hi: Real) {
     let l = pb.lim;
+    // Below both halves' turning velocities and zero both halves go down and `D` rises (each
+    // half's slope `−vp/u + u/(2J)` is positive there): one evaluation at the upper end of
+    // that range tells whether the lowest root lies in it (then found there by one root
+    // search, that range its monotone interval) or above (the scan then starts there).
+    let low = ev.turning_velocities().0.min(0.0);
+    let mut start = (l.v_min, g_lo);
+    if g_lo < 0.0 && low > l.v_min && low < l.v_max {
+        let (gl, tl) = ev.eval(low);
+        start = (low, gl);
+        if gl >= 0.0 {
+            let (x, t) = if gl == 0.0 {
+                (low, tl)
+            } else {
+                ev.root(l.v_min, low, g_lo, gl)
+            };
+            s.add(Candidate {
+                family: Family::Peak,
+                vp: x,
+                tc: 0.0,
+                duration: t,
+            });
+        }
+    }
     let floor = if g_lo > 0.0 {
         (l.v_min, g_lo)
+    } else if start.1 >= 0.0 && start.0 > l.v_min {
+        start
     } else {
-        match peak_roots(
-            pb,
-            ev,
-            s,
-            (l.v_min, g_lo),
-            (l.v_max, g_hi),
-            true,
-            Real::INFINITY,
-        ) {
+        match peak_roots(pb, ev, s, start, (l.v_max, g_hi), true, Real::INFINITY) {
             Some(end) => end,
             // No root at all: nothing above either.
             None => return,
@@ -1320,7 +1341,7 @@ mod tests {
         // problems (a quarter of them with the start at the natural velocity's breakpoint of a
         // tracking state: a root at a kink of `D`) and brake hand-over states.
         let mut r = crate::math::SplitMix(59);
-        let (mut n, mut identical, mut dropped) = (0, 0, 0);
+        let (mut n, mut close, mut dropped) = (0, 0, 0);
         let mut worst: Real = 0.0;
         for _ in 0..300_000 {
             let mut pb = PositionProblem::random(&mut r);
@@ -1340,7 +1361,7 @@ mod tests {
                 continue;
             };
             n += 1;
-            identical += usize::from(tf == tq);
+            close += usize::from((tf - tq).abs() <= 1e-14 * tf);
             worst = worst.max((tf - tq).abs() / tf);
             assert!(peak_count(&fast) <= 2, "{pb:?}");
             dropped += usize::from(peak_count(&full) > peak_count(&fast));
@@ -1348,8 +1369,12 @@ mod tests {
         assert!(n > 290_000, "{n}");
         // Roots in between are left out often enough for the test to mean something.
         assert!(dropped > 10_000, "{dropped}");
-        assert!(identical * 100 > 99 * n, "{identical} of {n}");
-        assert!(worst < 1e-11, "{worst}");
+        // The same optimum up to rounding: the fast path's roots come from other brackets (the
+        // monotone range below the turning velocities, the one above them), so they differ from
+        // the whole search's in the last bits (bit for bit equal on 293 073 of 300 000, within
+        // 1e-14 relative on all but 5, at most 8.4e-14).
+        assert!(close * 1000 > 999 * n, "{close} of {n}");
+        assert!(worst < 1e-12, "{worst}");
     }
 
     /// The breakpoints filtered and sorted one by one (the path before the merge).

@@ -604,30 +604,35 @@ mod tests {
     }
 
     #[test]
-    fn displacement_and_duration_rise_above_the_turning_velocities() {
-        // Above the larger turning velocity and zero (`extreme_roots`' `c`) both `D` and `T`
-        // rise: on random problems, sampled from there to twice the distance to `v_max`.
+    fn displacement_rises_beyond_the_turning_velocities() {
+        // Above the larger turning velocity and zero (`extreme_roots`' `c`) and below the
+        // smaller one and zero (its `low`) `D` rises with `vp`; `T` rises above and falls below:
+        // on random problems, sampled over twice the velocity range beyond each.
         let mut r = crate::math::SplitMix(71);
         let mut n = 0;
         for _ in 0..20_000 {
             let pb = PositionProblem::random(&mut r);
             let ev = PeakEval::new(&pb);
-            let c = ev.turning_velocities().1.max(0.0);
-            let span = 2.0 * (pb.lim.v_max - c).abs().max(pb.lim.v_max);
-            let mut before = ev.at(c);
-            for i in 1..=200 {
-                let p = ev.at(c + span * (i as Real) / 200.0);
-                let slack = 1e-12 * (p.residual.abs() + pb.dp.abs() + 1.0);
-                assert!(
-                    p.residual >= before.residual - slack,
-                    "{pb:?}: D falls at {i}"
-                );
-                assert!(
-                    p.duration >= before.duration * (1.0 - 1e-12),
-                    "{pb:?}: T falls at {i}"
-                );
-                before = p;
-                n += 1;
+            let (low, high) = ev.turning_velocities();
+            let (c, low) = (high.max(0.0), low.min(0.0));
+            let span = 2.0 * (pb.lim.v_max - pb.lim.v_min);
+            for (from, to, t_sign) in [(c, c + span, 1.0), (low - span, low, -1.0)] {
+                let mut before = ev.at(from);
+                for i in 1..=200 {
+                    let p = ev.at(from + (to - from) * (i as Real) / 200.0);
+                    let slack = 1e-12 * (p.residual.abs() + pb.dp.abs() + 1.0);
+                    assert!(
+                        p.residual >= before.residual - slack,
+                        "{pb:?}: D falls at {i} of [{from}, {to}]"
+                    );
+                    assert!(
+                        t_sign * (p.duration - before.duration)
+                            >= -1e-12 * p.duration.max(before.duration),
+                        "{pb:?}: T turns at {i} of [{from}, {to}]"
+                    );
+                    before = p;
+                    n += 1;
+                }
             }
         }
         assert!(n > 0);
