@@ -1003,27 +1003,18 @@ fn peak_roots(
 /// the negated scan found none in 246 and roots no shorter in 114.
 fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real, g_hi: Real) {
     let l = pb.lim;
+    let (turn_low, turn_high) = ev.turning_velocities();
     // Below both halves' turning velocities and zero both halves go down and `D` rises (each
     // half's slope `−vp/u + u/(2J)` is positive there): one evaluation at the upper end of
     // that range tells whether the lowest root lies in it (then found there by one root
     // search, that range its monotone interval) or above (the scan then starts there).
-    let low = ev.turning_velocities().0.min(0.0);
+    let low = turn_low.min(0.0);
     let mut start = (l.v_min, g_lo);
     if g_lo < 0.0 && low > l.v_min && low < l.v_max {
         let (gl, tl) = ev.eval(low);
         start = (low, gl);
         if gl >= 0.0 {
-            let (x, t) = if gl == 0.0 {
-                (low, tl)
-            } else {
-                ev.root(l.v_min, low, g_lo, gl)
-            };
-            s.add(Candidate {
-                family: Family::Peak,
-                vp: x,
-                tc: 0.0,
-                duration: t,
-            });
+            s.add(rising_root(ev, (l.v_min, g_lo, Real::NAN), (low, gl, tl)));
         }
     }
     let floor = if g_lo > 0.0 {
@@ -1053,25 +1044,13 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
     // root, and so does `T` ([`PeakEval::min_duration`]). One evaluation at the lower end `c`
     // of that range decides it: below `Δp` there, the highest root lies above `c` and lasts at
     // least `T(c)`; above, none lies above `c`.
-    let c = ev.turning_velocities().1.max(0.0).max(floor.0);
+    let c = turn_high.max(0.0).max(floor.0);
     let mut top = (l.v_max, g_hi);
     if c < l.v_max {
         let (gc, tc) = ev.eval(c);
         if gc <= 0.0 {
             if tc < best {
-                let (x, t) = if gc == 0.0 {
-                    (c, tc)
-                } else if g_hi == 0.0 {
-                    (l.v_max, ev.eval(l.v_max).1)
-                } else {
-                    ev.root(c, l.v_max, gc, g_hi)
-                };
-                s.add(Candidate {
-                    family: Family::Peak,
-                    vp: x,
-                    tc: 0.0,
-                    duration: t,
-                });
+                s.add(rising_root(ev, (c, gc, tc), (l.v_max, g_hi, Real::NAN)));
             }
             return;
         }
@@ -1093,6 +1072,29 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
         best,
     );
     negate_vp(s);
+}
+
+/// The peak profile of the root of `D(vp) = Δp` on `[a, b]` where `D` rises, from
+/// `(vp, D − Δp, T)` at the ends (`ga ≤ 0 ≤ gb`; `T` NaN where not evaluated).
+fn rising_root(
+    ev: &PeakEval,
+    (a, ga, ta): (Real, Real, Real),
+    (b, gb, tb): (Real, Real, Real),
+) -> Candidate {
+    let known = |x: Real, t: Real| if t.is_nan() { ev.eval(x).1 } else { t };
+    let (vp, duration) = if ga == 0.0 {
+        (a, known(a, ta))
+    } else if gb == 0.0 {
+        (b, known(b, tb))
+    } else {
+        ev.root(a, b, ga, gb)
+    };
+    Candidate {
+        family: Family::Peak,
+        vp,
+        tc: 0.0,
+        duration,
+    }
 }
 
 /// The cruise at the velocity limit `vp` where `D(vp) − Δp = g` is short of the target

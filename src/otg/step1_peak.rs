@@ -534,12 +534,15 @@ mod tests {
     }
 
     #[test]
-    fn min_duration_bounds_the_duration() {
-        // On random intervals `T` never falls below the bound (up to rounding), and the bound
-        // is close to the least sampled duration (within 0.1 %) on a fifth of them at least
-        // (6 590 of 20 000): the bound is not vacuous.
+    fn duration_bounds_hold() {
+        // On random intervals `T` never falls below `min_duration` (the halves' own least
+        // durations) nor below `least_duration` (up to rounding). `min_duration` is within
+        // 0.1 % of the least sample on a fifth of them at least (6 632 of 20 000): not vacuous.
+        // `least_duration` is `T` at one of the interval's points, so it is the least value,
+        // and it is above `min_duration` by more than 0.1 % on two in three (13 359 of
+        // 20 000), where the halves' durations move opposite ways.
         let mut r = crate::math::SplitMix(53);
-        let (mut tight, mut n) = (0, 0);
+        let (mut tight, mut tighter, mut n) = (0, 0, 0);
         for _ in 0..20_000 {
             let pb = PositionProblem::random(&mut r);
             let ev = PeakEval::new(&pb);
@@ -547,37 +550,6 @@ mod tests {
             let (x, y) = (r.range([l.v_min, l.v_max]), r.range([l.v_min, l.v_max]));
             let (lo, hi) = (x.min(y), x.max(y));
             let bound = ev.min_duration(lo, hi);
-            let mut least = Real::INFINITY;
-            for i in 0..=200 {
-                let vp = lo + (hi - lo) * (i as Real) / 200.0;
-                let t = ev.at(vp).duration;
-                assert!(
-                    t >= bound * (1.0 - 1e-12),
-                    "{pb:?} on [{lo}, {hi}]: {t} < {bound}"
-                );
-                least = least.min(t);
-            }
-            n += 1;
-            tight += usize::from(least <= bound * (1.0 + 1e-3));
-        }
-        eprintln!("min_duration: within 0.1 % of the least sample on {tight} of {n} intervals");
-        assert!(tight * 5 > n, "{tight} of {n}");
-    }
-
-    #[test]
-    fn least_duration_is_the_least() {
-        // On random intervals `T` never falls below `least_duration` (up to rounding), which is
-        // `T` at one of its points, so it is the least value; and it is above `min_duration`
-        // by more than 0.1 % on two in three intervals (13 351 of 20 000), where the halves' durations
-        // move opposite ways.
-        let mut r = crate::math::SplitMix(67);
-        let (mut tighter, mut n) = (0, 0);
-        for _ in 0..20_000 {
-            let pb = PositionProblem::random(&mut r);
-            let ev = PeakEval::new(&pb);
-            let l = pb.lim;
-            let (x, y) = (r.range([l.v_min, l.v_max]), r.range([l.v_min, l.v_max]));
-            let (lo, hi) = (x.min(y), x.max(y));
             // The ends' durations given or left to it (NaN), as the scan has them or not.
             let mut given = |x: Real| {
                 if r.uniform() < 0.5 {
@@ -587,19 +559,25 @@ mod tests {
                 }
             };
             let (t_lo, t_hi) = (given(lo), given(hi));
-            let least = ev.least_duration((lo, t_lo), (hi, t_hi));
+            let least_bound = ev.least_duration((lo, t_lo), (hi, t_hi));
+            let mut least = Real::INFINITY;
             for i in 0..=200 {
                 let vp = lo + (hi - lo) * (i as Real) / 200.0;
                 let t = ev.at(vp).duration;
-                assert!(
-                    t >= least * (1.0 - 1e-12),
-                    "{pb:?} on [{lo}, {hi}]: {t} < {least}"
-                );
+                for b in [bound, least_bound] {
+                    assert!(t >= b * (1.0 - 1e-12), "{pb:?} on [{lo}, {hi}]: {t} < {b}");
+                }
+                least = least.min(t);
             }
             n += 1;
-            tighter += usize::from(least > ev.min_duration(lo, hi) * (1.0 + 1e-3));
+            tight += usize::from(least <= bound * (1.0 + 1e-3));
+            tighter += usize::from(least_bound > bound * (1.0 + 1e-3));
         }
-        eprintln!("least_duration: 0.1 % above min_duration on {tighter} of {n} intervals");
+        eprintln!(
+            "min_duration within 0.1 % of the least sample on {tight} of {n} intervals, \
+             least_duration 0.1 % above it on {tighter}"
+        );
+        assert!(tight * 5 > n, "{tight} of {n}");
         assert!(tighter * 5 > n, "{tighter} of {n}");
     }
 
