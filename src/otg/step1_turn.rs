@@ -1724,10 +1724,11 @@ mod tests {
         // best duration is that without it, over random problems (a third near rest at the
         // target) and problems drawn like the `wide` and `near_degenerate` families;
         // `OTG_SERVO_TURN_CASES` of each kind (default 40 000). Equal to the rounding only
-        // (1e-12 relative; bit-identical in at least 99 %): the flag also has the peak family
-        // search its highest root in the negated problem (`step1::extreme_roots`), whose
-        // Newton reaches it from the other side. A skipped family that held the optimum
-        // would differ by far more.
+        // (1e-12 relative each, 1e-14 in at least 99.9 %): the flag also has the peak family
+        // search its extreme roots from other brackets (`step1::extreme_roots`: the monotone
+        // ranges beyond the turning velocities, the negated problem), whose Newton reaches them
+        // from elsewhere (bit for bit on 38 438, 39 714 and 39 981 of the 40 000 of each kind,
+        // all within 4.4e-15). A skipped family that held the optimum would differ by far more.
         let cases: usize = std::env::var("OTG_SERVO_TURN_CASES")
             .ok()
             .and_then(|v| v.parse().ok())
@@ -1735,6 +1736,7 @@ mod tests {
         let mut r = crate::math::SplitMix(79);
         for kind in ["random", "wide", "near_degenerate"] {
             let (mut solved, mut tests, mut skips, mut identical) = (0, 0, 0, 0);
+            let mut close = 0;
             let mut envelope_skips = 0;
             for i in 0..cases {
                 let mut pb = problem_of_kind(kind, i, &mut r);
@@ -1749,6 +1751,7 @@ mod tests {
                     (Some(a), Some(b)) => {
                         solved += 1;
                         identical += usize::from(a.t_min() == b.t_min());
+                        close += usize::from((a.t_min() - b.t_min()).abs() <= 1e-14 * a.t_min());
                         assert!(
                             (a.t_min() - b.t_min()).abs() <= 1e-12 * a.t_min(),
                             "{pb:?}: {} without the flag, {} with it",
@@ -1761,13 +1764,10 @@ mod tests {
             }
             eprintln!(
                 "{kind}: {solved} solved; the bound skipped {skips} of {tests} families, the \
-                 envelopes {envelope_skips}"
+                 envelopes {envelope_skips}; {identical} bit for bit, {close} within 1e-14"
             );
             assert!(solved * 10 >= cases * 9, "{kind}: {solved}");
-            assert!(
-                identical * 100 >= solved * 99,
-                "{kind}: {identical} of {solved}"
-            );
+            assert!(close * 1000 >= solved * 999, "{kind}: {close} of {solved}");
             if kind != "near_degenerate" {
                 assert!(
                     skips * 4 >= tests && tests > cases / 10,
