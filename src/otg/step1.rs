@@ -1009,17 +1009,18 @@ fn extreme_roots(pb: &PositionProblem, ev: &PeakEval, s: &mut Step1, g_lo: Real,
     // that range tells whether the lowest root lies in it (then found there by one root
     // search, that range its monotone interval) or above (the scan then starts there).
     let low = turn_low.min(0.0);
-    let mut start = (l.v_min, g_lo);
+    let (mut start, mut below) = ((l.v_min, g_lo), false);
     if g_lo < 0.0 && low > l.v_min && low < l.v_max {
         let (gl, tl) = ev.eval(low);
         start = (low, gl);
-        if gl >= 0.0 {
+        below = gl >= 0.0;
+        if below {
             s.add(rising_root(ev, (l.v_min, g_lo, Real::NAN), (low, gl, tl)));
         }
     }
     let floor = if g_lo > 0.0 {
         (l.v_min, g_lo)
-    } else if start.1 >= 0.0 && start.0 > l.v_min {
+    } else if below {
         start
     } else {
         match peak_roots(pb, ev, s, start, (l.v_max, g_hi), true, Real::INFINITY) {
