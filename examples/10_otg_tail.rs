@@ -15,6 +15,16 @@
 //! over the families' CI cases (the default counts of `tests/otg_families.rs` times `scale`,
 //! same seeds, one calculation per case or recomputing tracking cycle). The counters are read
 //! by name from their `Debug` form, so the same source counts older builds too.
+//!
+//! For instruction counts near the 1-DOF p99: `... 10_otg_tail band [calls, default 20000]`
+//! prints the input lines of the wide 1-DOF calls at our p98–p99.5 (the `wide` row's inputs),
+//! and `... 10_otg_tail count <file> ours|rsruckig [rounds, default 3]` recalculates each line
+//! of such a file `rounds` times with one generator, each call alternating with a copy of the
+//! input whose target is moved by 1e-12 (so that both recalculate and both are band inputs):
+//! run it under `valgrind --tool=callgrind` and read the largest inclusive count of a line
+//! naming `Otg<_>::update` or `Ruckig<_,E>::update` (`callgrind_annotate --inclusive=yes`;
+//! the generator is inlined into `count`, so its own symbol holds only part), divided by
+//! `2 · rounds · lines`.
 
 #[path = "../tests/common/mod.rs"]
 #[macro_use]
@@ -305,7 +315,83 @@ fn work(scale: f64) {
     }
 }
 
+/// The input lines of the wide 1-DOF calls at our p98–p99.5 of `n`.
+fn band(n: usize) {
+    let mut calls = wide::<1>(n);
+    calls.sort_by(|a, b| a.ours.total_cmp(&b.ours));
+    for c in &calls[n * 98 / 100..n * 995 / 1000] {
+        println!("{}", c.input);
+    }
+}
+
+/// Recalculates every 1-DOF input line of `file` `rounds` times with `which` generator, each
+/// call after one with the target moved by 1e-12.
+fn count(file: &str, which: &str, rounds: usize) {
+    let text = std::fs::read_to_string(file).unwrap_or_else(|e| panic!("count: {file}: {e}"));
+    let cases: Vec<Case<1>> = text
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| Case::from_json(&serde_json::from_str(l).expect("count: an input line")))
+        .collect();
+    let moved = |c: &Case<1>| {
+        let mut m = c.clone();
+        m.pf[0] += 1e-12;
+        m
+    };
+    let pairs: Vec<(Case<1>, Case<1>)> = cases.iter().map(|c| (moved(c), c.clone())).collect();
+    match which {
+        "ours" => {
+            let inputs: Vec<_> = pairs
+                .iter()
+                .map(|(m, c)| (ours::to_input(m), ours::to_input(c)))
+                .collect();
+            let (mut otg, mut out) = (Otg::<1>::new(0.001), OtgOutput::<1>::default());
+            for _ in 0..rounds {
+                for (m, c) in &inputs {
+                    black_box(otg.update(black_box(m), &mut out));
+                    black_box(otg.update(black_box(c), &mut out));
+                }
+            }
+        }
+        "rsruckig" => {
+            let inputs: Vec<_> = pairs
+                .iter()
+                .map(|(m, c)| (ruckig::to_input(m), ruckig::to_input(c)))
+                .collect();
+            let mut rk = Ruckig::<1, ThrowErrorHandler>::new(None, 0.001);
+            let mut out = OutputParameter::<1>::new(None);
+            for _ in 0..rounds {
+                for (m, c) in &inputs {
+                    let _ = black_box(rk.update(black_box(m), &mut out));
+                    let _ = black_box(rk.update(black_box(c), &mut out));
+                }
+            }
+        }
+        _ => eprintln!("count: ours or rsruckig, not {which}"),
+    }
+    println!(
+        "count: {} lines, {rounds} rounds, 2 calls each",
+        cases.len()
+    );
+}
+
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("band") {
+        let n = std::env::args()
+            .nth(2)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(20_000);
+        return band(n);
+    }
+    if std::env::args().nth(1).as_deref() == Some("count") {
+        let file = std::env::args().nth(2).unwrap_or_default();
+        let which = std::env::args().nth(3).unwrap_or_else(|| "ours".into());
+        let rounds = std::env::args()
+            .nth(4)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(3);
+        return count(&file, &which, rounds);
+    }
     if std::env::args().nth(1).as_deref() == Some("work") {
         let scale = std::env::args()
             .nth(2)
