@@ -334,11 +334,11 @@ fn count(file: &str, which: &str, rounds: usize) {
         .map(|l| Case::from_json(&serde_json::from_str(l).expect("count: an input line")))
         .collect();
     let moved = |c: &Case<1>| {
-        let mut m = c.clone();
+        let mut m = *c;
         m.pf[0] += 1e-12;
         m
     };
-    let pairs: Vec<(Case<1>, Case<1>)> = cases.iter().map(|c| (moved(c), c.clone())).collect();
+    let pairs: Vec<(Case<1>, Case<1>)> = cases.iter().map(|c| (moved(c), *c)).collect();
     match which {
         "ours" => {
             let inputs: Vec<_> = pairs
